@@ -1,0 +1,43 @@
+# slt: every target installs what it needs first, so each works on a fresh Debian machine.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+YADE_PY := /usr/bin/python3.11
+YADE_PYTHONPATH := /usr/lib/x86_64-linux-gnu/yade-double/py
+APT_STAMP := $(VENV)/.apt-ok
+PIP_STAMP := $(VENV)/.pip-ok
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: setup yade test calibrate bench clean
+
+setup: $(APT_STAMP) $(PIP_STAMP)
+
+# Debian's YADE and h5py for the rendered scripts (they run under /usr/bin/python3.11, not the venv).
+$(APT_STAMP):
+	@mkdir -p $(VENV)
+	@if OMP_NUM_THREADS=1 PYTHONPATH=$(YADE_PYTHONPATH) $(YADE_PY) -c "import yade, h5py" >/dev/null 2>&1; then \
+	  echo "YADE and h5py found"; \
+	else \
+	  echo "installing Debian's yade and python3-h5py"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq yade python3-h5py python3-venv >/dev/null; \
+	fi
+	@touch $@
+
+$(PIP_STAMP): pyproject.toml
+	@[ -x $(BIN)/python ] || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test]'
+	@touch $@
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+calibrate: setup
+	$(BIN)/slt calibrate examples/sandstone.yaml
+
+bench: setup
+	$(BIN)/python benchmarks/run.py --out docs/benchmarks.md
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache

@@ -1,0 +1,69 @@
+"""The ``slt`` command: a Click group whose subcommands live in ``slt_cli.commands``.
+
+Subcommands are imported lazily so that ``slt theory`` does not pay for h5py,
+pandas or matplotlib.  Every :class:`~slt_cli.errors.SltError` becomes one line
+on stderr and its exit code.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+from . import __version__
+from .errors import SltError
+
+# name -> "module:attribute"; each module holds one command.
+COMMANDS = {
+    "theory": "slt_cli.commands.theory:theory",
+    "calibrate": "slt_cli.commands.calibrate:calibrate",
+    "run": "slt_cli.commands.run:run",
+    "run-plan": "slt_cli.commands.run_plan:run_plan",
+    "fit": "slt_cli.commands.fit:fit",
+    "compare": "slt_cli.commands.compare:compare",
+    "doctor": "slt_cli.commands.doctor:doctor",
+}
+
+
+class LazyGroup(click.Group):
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        target = COMMANDS.get(name)
+        if target is None:
+            return None
+        module_name, attr = target.split(":")
+        module = importlib.import_module(module_name)
+        return getattr(module, attr)
+
+
+class SltGroup(LazyGroup):
+    """Turns user-facing errors into one line and an exit code."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except SltError as err:
+            click.echo(f"slt: error: {err}", err=True)
+            ctx.exit(err.exit_code)
+
+
+@click.group(cls=SltGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="slt")
+def cli():
+    """Calibrate contact-bond micro-parameters of particle rock models (SLT method, YADE)."""
+
+
+def main(argv=None):
+    try:
+        cli.main(args=argv, prog_name="slt", standalone_mode=True)
+    except KeyboardInterrupt:  # pragma: no cover - interactive
+        click.echo("slt: interrupted; finished results are kept", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,67 @@
+"""Render YADE scripts from the Jinja2 templates in ``yade_templates/``.
+
+StrictUndefined: a parameter missing from the context is an error at render time,
+never a silently empty value in a simulation script.  A template's hash covers its
+own text and every template it includes or extends, so editing a shared block
+invalidates exactly the runs that used it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import lru_cache
+from pathlib import Path
+
+import jinja2
+from jinja2 import meta
+
+from .. import paths
+from ..errors import SetupError
+
+
+@lru_cache(maxsize=None)
+def environment(root: str | None = None) -> jinja2.Environment:
+    folder = Path(root) if root else paths.TEMPLATES
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(folder)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        autoescape=False,
+    )
+
+
+def _template_names(env: jinja2.Environment, name: str, seen: set[str]) -> None:
+    if name in seen:
+        return
+    seen.add(name)
+    source, _, _ = env.loader.get_source(env, name)
+    for child in meta.find_referenced_templates(env.parse(source)):
+        if child is not None:
+            _template_names(env, child, seen)
+
+
+def template_hash(name: str, root: str | None = None) -> str:
+    """sha256 over the template and everything it references, in name order."""
+    env = environment(root)
+    try:
+        names: set[str] = set()
+        _template_names(env, name, names)
+    except jinja2.TemplateNotFound as err:
+        raise SetupError(f"YADE template {err.name!r} not found in {paths.TEMPLATES}") from err
+    digest = hashlib.sha256()
+    for n in sorted(names):
+        source, _, _ = env.loader.get_source(env, n)
+        digest.update(n.encode() + b"\0" + source.encode() + b"\0")
+    return digest.hexdigest()
+
+
+def render(name: str, context: dict, root: str | None = None) -> str:
+    env = environment(root)
+    try:
+        return env.get_template(name).render(**context)
+    except jinja2.TemplateNotFound as err:
+        raise SetupError(f"YADE template {err.name!r} not found in {paths.TEMPLATES}") from err
+    except jinja2.UndefinedError as err:
+        raise SetupError(f"template {name}: {err.message}; the scene context lacks it") from err
