@@ -1,0 +1,72 @@
+"""Human-readable text of a calibration: MPa, GPa and mm, coefficients with their table cells."""
+
+from __future__ import annotations
+
+import textwrap
+
+from ..units import fmt_gpa, fmt_mm, fmt_mpa
+from .analytic import AnalyticResult
+
+
+def _g(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def describe_lookup(d: dict) -> str:
+    """'a_U 1.636 (table 8, linear in Rmin: 0.15 mm 1.723, 0.3 mm 1.461)' from a Lookup.as_dict()."""
+    cells = d["cells"]
+    table = cells[0].get("table", "?")
+    sr = d.get("query", {}).get("strength_ratio")
+    at = f", strength ratio {sr:g}" if sr is not None else ""
+    if d["method"] == "exact":
+        return f"{d['coefficient']} {_g(d['value'])} (table {table}{at})"
+    parts = ", ".join(f"{_g(c['rmin_mm'])} mm {_g(c['value'])}" for c in cells)
+    return f"{d['coefficient']} {_g(d['value'])} (table {table}{at}, linear in Rmin: {parts})"
+
+
+def _coef_line(prov: dict) -> str:
+    return "; ".join(describe_lookup(v) for v in prov.get("coefficients", {}).values())
+
+
+def _pct(rel: float | None) -> str:
+    return "" if rel is None else f"{rel * 100:+.1f}%"
+
+
+def _fmt_q(name: str, x: float | None) -> str:
+    if x is None:
+        return "-"
+    if name == "E_c":
+        return fmt_gpa(x)
+    if "sigma" in name or "tau" in name:
+        return fmt_mpa(x)
+    return f"{x:.4g}"
+
+
+def render(result: AnalyticResult, comparison: dict | None = None) -> str:
+    r, p = result, result.provenance
+    out = [f"{r.name}: analytic calibration (tables: {r.tables})",
+           f"  step 1  Rmin {fmt_mm(r.rmin)}, Rmax/Rmin {r.ratio:g} (RR = {r.RR:.4f})",
+           f"  step 2  kk    {r.kk:.3f}       eq. 19, h_U {r.h_u:.4g} = mean of {_coef_line(p['kk'])}",
+           f"  step 3  E_c   {fmt_gpa(r.E_c)}  eq. 16, {_coef_line(p['E_c'])}",
+           f"  step 4  mu    {r.mu:g}",
+           "  step 5  bond strengths (candidates):"]
+    for c in r.candidates:
+        pred = c.predicted.get("sigma_t")
+        pred_txt = f", predicts sigma_t {fmt_mpa(pred, 2)} (eq. 11)" if pred is not None else ""
+        out.append(f"    {c.name:<9} sigma_cn {fmt_mpa(c.sigma_cn):>11}  tau_cs {fmt_mpa(c.tau_cs):>11}  "
+                   f"{c.label}{pred_txt}")
+        out.append(f"              from {_coef_line(p[c.name])}")
+    for name, why in r.unavailable.items():
+        out.append(f"    {name:<9} not available: {why}")
+    if comparison:
+        out.append("  compared with the paper (section 4, table 14):")
+        out.append(f"    {'quantity':<28}{'ours':>14}{'paper':>14}{'diff':>9}")
+        for row in comparison["rows"]:
+            q = row["quantity"]
+            out.append(f"    {q:<28}{_fmt_q(q, row['ours']):>14}{_fmt_q(q, row['paper']):>14}"
+                       f"{_pct(row['rel_diff']):>9}")
+    notes = list(r.notes) + (comparison["notes"] if comparison else [])
+    out.append("  notes:")
+    for n in notes:
+        out.append(textwrap.fill(n, width=100, initial_indent="    - ", subsequent_indent="      "))
+    return "\n".join(out)

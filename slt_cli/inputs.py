@@ -1,0 +1,280 @@
+"""The calibration YAML (``slt calibrate FILE.yaml``): its pydantic schema and a loader that reports
+every problem as one line naming the file and the field path.
+
+Quantities are SI floats once loaded.  A plain number is read in the field's default unit (stresses
+MPa, moduli GPa, radii mm), so ``ucs: 64`` is 64 MPa.  docs/input-schema.md documents the schema.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import yaml
+from pydantic import (
+    BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from .errors import InputError
+from .units import UnitParseError, to_si
+
+
+def _quantity(dimension: str, default_unit: str):
+    def parse(value):
+        try:
+            return to_si(value, dimension, default_unit)
+        except UnitParseError as err:
+            raise PydanticCustomError("unit", str(err)) from None
+
+    return BeforeValidator(parse)
+
+
+Stress = Annotated[float, _quantity("pressure", "MPa")]  # strengths, stresses: default MPa
+Modulus = Annotated[float, _quantity("pressure", "GPa")]  # Young's modulus: default GPa
+Radius = Annotated[float, _quantity("length", "mm")]  # particle radii: default mm
+
+
+def _positive(value: float, unit: float, unit_name: str, upper: float) -> float:
+    """> 0 and below a plausibility bound (a bare ``64000000`` read as MPa is caught here)."""
+    if value <= 0:
+        raise PydanticCustomError("range", "must be > 0, got {v}", {"v": f"{value / unit:g} {unit_name}"})
+    if value > upper:
+        raise PydanticCustomError(
+            "range", "implausibly large ({v}); plain numbers are in {u}, so write the unit",
+            {"v": f"{value / unit:g} {unit_name}", "u": unit_name})
+    return value
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TriaxialPeak(Strict):
+    """One conventional triaxial test: confining pressure and peak axial stress."""
+
+    confining: Stress
+    peak: Stress
+
+    @field_validator("confining")
+    @classmethod
+    def _confining(cls, v):
+        if v < 0:
+            raise PydanticCustomError("range", "must be >= 0, got {v} MPa", {"v": f"{v / 1e6:g}"})
+        return _positive(v, 1e6, "MPa", 1e10) if v > 0 else v
+
+    @field_validator("peak")
+    @classmethod
+    def _peak(cls, v):
+        return _positive(v, 1e6, "MPa", 1e10)
+
+
+class Lab(Strict):
+    """Laboratory properties of the rock (table 14's first row for the paper's sandstone)."""
+
+    brazilian_tensile_strength: Stress
+    ucs: Stress
+    youngs_modulus: Modulus
+    poisson_ratio: float
+    triaxial: list[TriaxialPeak] = Field(default_factory=list)
+
+    @field_validator("brazilian_tensile_strength", "ucs")
+    @classmethod
+    def _strength(cls, v):
+        return _positive(v, 1e6, "MPa", 1e10)
+
+    @field_validator("youngs_modulus")
+    @classmethod
+    def _modulus(cls, v):
+        return _positive(v, 1e9, "GPa", 1e13)
+
+    @field_validator("poisson_ratio", mode="before")
+    @classmethod
+    def _nu_number(cls, v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise PydanticCustomError("type", "must be a number in [0, 0.5), got {v!r}", {"v!r": repr(v)})
+        return v
+
+    @field_validator("poisson_ratio")
+    @classmethod
+    def _nu(cls, v):
+        if not 0 <= v < 0.5:
+            raise PydanticCustomError("range", "must be in [0, 0.5), got {v}", {"v": f"{v:g}"})
+        return v
+
+
+class Particles(Strict):
+    """Particle radii: Rmin and Rmax/Rmin (pick values the tables hold; section 4 step 1)."""
+
+    rmin: Radius
+    ratio: float
+
+    @field_validator("rmin")
+    @classmethod
+    def _rmin(cls, v):
+        return _positive(v, 1e-3, "mm", 1.0)
+
+    @field_validator("ratio", mode="before")
+    @classmethod
+    def _ratio_number(cls, v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise PydanticCustomError("type", "must be a number >= 1 (Rmax/Rmin), got {v!r}", {"v!r": repr(v)})
+        return v
+
+    @field_validator("ratio")
+    @classmethod
+    def _ratio(cls, v):
+        if v < 1:
+            raise PydanticCustomError("range", "must be >= 1 (Rmax/Rmin), got {v}", {"v": f"{v:g}"})
+        return v
+
+
+class Options(Strict):
+    """How to calibrate; every field has a default."""
+
+    mu: float = 1.7  # section 4 step 4: the paper keeps mu = 1.7 when the friction angle is not usable
+    tables: str = "paper"  # 'paper', 'yade', or a folder (relative to the YAML file)
+    profile: str = "fast"  # specimen size profile of the simulation check (engine/scenes.py)
+    seed: int = 1
+
+    @field_validator("mu")
+    @classmethod
+    def _mu(cls, v):
+        if not v > 0:
+            raise PydanticCustomError("range", "must be > 0, got {v}", {"v": f"{v:g}"})
+        return v
+
+    @field_validator("seed")
+    @classmethod
+    def _seed(cls, v):
+        if v < 0:
+            raise PydanticCustomError("range", "must be >= 0, got {v}", {"v": v})
+        return v
+
+
+class CalibrationInput(Strict):
+    """A calibration request: the rock's lab properties, the particle sizes and options."""
+
+    name: str
+    lab: Lab
+    particles: Particles
+    options: Options = Field(default_factory=Options)
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        if not v.strip():
+            raise PydanticCustomError("value", "must not be empty")
+        return v
+
+
+# --- loading --------------------------------------------------------------------------------------
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice (PyYAML silently keeps the last one)."""
+
+
+def _mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+
+
+def _field_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "(top level)"
+
+
+def _model_at(loc: tuple):
+    """The model class that owns the last element of ``loc`` (to list allowed keys)."""
+    model = CalibrationInput
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        info = model.model_fields.get(part)
+        if info is None:
+            return None
+        ann = info.annotation
+        args = getattr(ann, "__args__", None)
+        nxt = args[0] if args else ann
+        if not (isinstance(nxt, type) and issubclass(nxt, BaseModel)):
+            return None
+        model = nxt
+    return model
+
+
+def _explain(err: dict) -> str:
+    kind, loc = err["type"], err["loc"]
+    if kind == "missing":
+        return "missing (required)"
+    if kind == "extra_forbidden":
+        model = _model_at(loc)
+        allowed = f" (allowed: {', '.join(model.model_fields)})" if model else ""
+        return f"unknown key{allowed}"
+    if kind in ("model_type", "dict_type"):
+        return f"must be a mapping of keys, got {err.get('input')!r}"
+    if kind in ("unit", "range", "type", "value"):
+        return err["msg"]
+    return f"{err['msg'].removeprefix('Value error, ')}, got {err.get('input')!r}"
+
+
+def parse(data, source: str = "<input>") -> CalibrationInput:
+    """Validate already-loaded YAML data; raise InputError '<source>: <field.path>: <problem>'."""
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: expected a mapping with keys name, lab, particles[, options]; "
+                         f"got {type(data).__name__}")
+    try:
+        return CalibrationInput.model_validate(data)
+    except ValidationError as exc:
+        errors = exc.errors(include_url=False)
+        first = errors[0]
+        more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
+        raise InputError(f"{source}: {_field_path(first['loc'])}: {_explain(first)}{more}") from None
+
+
+def load(path: str | Path) -> CalibrationInput:
+    """Read and validate a calibration YAML file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a folder, expected a YAML file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"{path}: cannot read ({err.__class__.__name__}: {err})") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        kind = "YAML error" if isinstance(err, yaml.constructor.ConstructorError) else "YAML syntax error"
+        raise InputError(f"{where}: {kind}: {problem}") from None
+    if data is None:
+        raise InputError(f"{path}: the file is empty; see examples/sandstone.yaml")
+    return parse(data, str(path))
+
+
+def tables_location(inp: CalibrationInput, yaml_path: str | Path | None, override: str | None = None) -> str:
+    """Where the calibration's tables live: --tables wins, then options.tables; folders relative to the YAML."""
+    choice = override or inp.options.tables
+    if choice in ("paper", "yade"):
+        return choice
+    p = Path(choice)
+    if not p.is_absolute() and yaml_path is not None and override is None:
+        p = Path(yaml_path).resolve().parent / p
+    return str(p)

@@ -1,0 +1,133 @@
+"""Quantities in and out: ``"64 MPa"``, ``"0.2 mm"``, ``"9.195 GPa"`` to SI floats, and back for display.
+
+SI is used everywhere inside slt; people write and read MPa, GPa and mm.  Parsing goes through pint so
+that every unit pint knows (kPa, psi, µm, ...) works and a wrong dimension is caught, not silently
+rescaled.  A plain number means the field's stated default unit (e.g. MPa for a strength), so
+``ucs: 64`` is 64 MPa, not 64 Pa.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+from .errors import InputError
+
+# dimension name -> (pint dimensionality, SI unit, example shown in errors)
+DIMENSIONS = {
+    "pressure": ("[mass] / [length] / [time] ** 2", "Pa", "64 MPa"),
+    "length": ("[length]", "m", "0.2 mm"),
+    "dimensionless": ("", "", "2"),
+}
+
+
+@lru_cache(maxsize=1)
+def registry():
+    """One pint registry for the process (building it costs ~0.1 s, so only when first needed)."""
+    import pint
+
+    return pint.UnitRegistry()
+
+
+class UnitParseError(ValueError):
+    """Raised by :func:`to_si`; callers that know the field (pydantic validators) reword it."""
+
+
+def to_si(value, dimension: str, default_unit: str | None = None) -> float:
+    """``value`` (number or string with a unit) as a float in SI units of ``dimension``.
+
+    Plain numbers (or number-only strings) are taken in ``default_unit``, or in SI if it is None.
+    Raises :class:`UnitParseError` with a message that says what was expected.
+    """
+    dim, si_unit, example = DIMENSIONS[dimension]
+    if isinstance(value, bool):  # YAML 'yes'/'true' is not a quantity
+        raise UnitParseError(f"expected a {_what(dimension)} such as '{example}', got {value!r}")
+    if isinstance(value, (int, float)):
+        number = float(value)
+        if not math.isfinite(number):
+            raise UnitParseError(f"must be a finite number, got {value!r}")
+        return _scale(number, default_unit, si_unit) if default_unit else number
+    if not isinstance(value, str) or not value.strip():
+        raise UnitParseError(f"expected a {_what(dimension)} such as '{example}', got {value!r}")
+    text = value.strip()
+    try:
+        number = float(text)
+    except ValueError:
+        number = None
+    if number is not None:
+        if not math.isfinite(number):
+            raise UnitParseError(f"must be a finite number, got {value!r}")
+        return _scale(number, default_unit, si_unit) if default_unit else number
+    import pint
+
+    ureg = registry()
+    try:
+        quantity = ureg.Quantity(text)
+    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError) as err:
+        raise UnitParseError(f"cannot read {value!r} as a {_what(dimension)} ({_short(err)}); write e.g. '{example}'")
+    except Exception as err:  # pint's tokenizer raises assorted errors on junk such as "64 MPa MPa!"
+        raise UnitParseError(f"cannot read {value!r} as a {_what(dimension)} ({_short(err)}); write e.g. '{example}'")
+    if not isinstance(quantity, ureg.Quantity):  # e.g. "2 * 3" parses to a plain number
+        return _scale(float(quantity), default_unit, si_unit) if default_unit else float(quantity)
+    if quantity.dimensionality != ureg.Quantity(1, si_unit or "dimensionless").dimensionality:
+        raise UnitParseError(
+            f"expected a {_what(dimension)} such as '{example}', got {value!r} "
+            f"(a {_describe(quantity)})"
+        )
+    magnitude = float(quantity.to(si_unit or "dimensionless").magnitude)
+    if not math.isfinite(magnitude):
+        raise UnitParseError(f"must be finite, got {value!r}")
+    return magnitude
+
+
+def parse_quantity(value, dimension: str, field: str, default_unit: str | None = None) -> float:
+    """Like :func:`to_si` but raises :class:`InputError` naming ``field`` (for callers outside pydantic)."""
+    try:
+        return to_si(value, dimension, default_unit)
+    except UnitParseError as err:
+        raise InputError(f"{field}: {err}") from None
+
+
+def _scale(number: float, unit: str, si_unit: str) -> float:
+    return float(registry().Quantity(number, unit).to(si_unit).magnitude)
+
+
+def _what(dimension: str) -> str:
+    return {"pressure": "stress", "length": "length", "dimensionless": "plain number"}[dimension]
+
+
+def _describe(quantity) -> str:
+    dims = str(quantity.dimensionality)
+    for name, (dim, _, _) in DIMENSIONS.items():
+        if dim and dims == dim:
+            return _what(name)
+    return "dimensionless number" if dims == "dimensionless" else f"quantity of dimension {dims}"
+
+
+def _short(err: Exception) -> str:
+    return str(err).splitlines()[0][:80] if str(err) else type(err).__name__
+
+
+# --- display -------------------------------------------------------------------------------------
+
+def _fmt(x: float, digits: int) -> str:
+    """Fixed decimals with trailing zeros dropped: 14.165, 0.2, 64."""
+    text = f"{x:.{digits}f}"
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def fmt_mpa(pa: float, digits: int = 3) -> str:
+    return f"{_fmt(pa / 1e6, digits)} MPa"
+
+
+def fmt_gpa(pa: float, digits: int = 3) -> str:
+    return f"{_fmt(pa / 1e9, digits)} GPa"
+
+
+def fmt_mm(m: float, digits: int = 4) -> str:
+    return f"{_fmt(m * 1e3, digits)} mm"
+
+
+def fmt_stress(pa: float, digits: int = 3) -> str:
+    """MPa for strengths, GPa from 1 GPa up (moduli)."""
+    return fmt_gpa(pa, digits) if abs(pa) >= 1e9 else fmt_mpa(pa, digits)

@@ -1,0 +1,100 @@
+"""Reading coefficients as section 4 does: fixed ratio and strength ratio, linear in Rmin."""
+
+from __future__ import annotations
+
+import pytest
+
+from slt_cli.errors import TableError
+from slt_cli.lookup import load
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load("paper")
+
+
+def test_step5_a_u_b_u_interpolate_between_the_015_and_03_rows(paper):
+    a = paper.lookup("a_U", rmin=2e-4, ratio=2, strength_ratio=2)
+    b = paper.lookup("b_U", rmin=2e-4, ratio=2, strength_ratio=2)
+    assert round(a.value, 3) == 1.636 and a.value == pytest.approx(1.635, abs=1e-3)
+    assert round(b.value, 3) == 1.448
+    assert a.method == "linear in Rmin"
+    assert [c.rmin_mm for c in a.cells] == [0.15, 0.3]
+    assert [c.value for c in a.cells] == [1.723, 1.461]
+    assert a.weights == pytest.approx((2 / 3, 1 / 3))
+    assert all(c.table == "8" and "table 8" in c.source for c in a.cells)
+
+
+def test_eq13_coefficients_at_strength_ratio_1_use_the_01_and_03_rows(paper):
+    c = paper.lookup("c_U", rmin=2e-4, ratio=2, strength_ratio=1)
+    d = paper.lookup("d_U", rmin=2e-4, ratio=2, strength_ratio=1)
+    assert [x.rmin_mm for x in c.cells] == [0.1, 0.3]
+    assert c.value == pytest.approx(3.1045)  # paper's estimate 3.095 (errata)
+    assert d.value == pytest.approx(0.339)  # paper's estimate 0.257 (errata)
+
+
+@pytest.mark.parametrize("coefficient, sr, value", [
+    ("h_U", 1, 1.871), ("h_U", 2, 1.983), ("e_U", None, 0.422), ("f_U", None, 2.453), ("g_U", None, 2.274),
+    ("K_B", None, 0.817),
+])
+def test_exact_cells_of_the_sandstone_steps(paper, coefficient, sr, value):
+    got = paper.lookup(coefficient, rmin=2e-4, ratio=2, strength_ratio=sr)
+    assert got.method == "exact" and got.value == value and len(got.cells) == 1
+
+
+def test_strength_ratio_is_ignored_by_tables_without_one(paper):
+    assert paper.lookup("e_U", 2e-4, 2, strength_ratio=7).value == 0.422
+
+
+def test_bins_of_table7(paper):
+    assert paper.lookup("a_fc", strength_ratio=1.5).value == 1.591
+    assert paper.lookup("a_fc", strength_ratio=2.0).value == 1.591  # upper edge is inclusive
+    assert paper.lookup("a_plus_b_fc", strength_ratio=1).value == 1.388
+    with pytest.raises(TableError, match=r"table 7 .*a_fc has no strength ratio 0.45; available: 0.25-0.428"):
+        paper.lookup("a_fc", strength_ratio=0.45)
+
+
+def test_rmin_outside_the_rows_names_table_coefficient_and_range(paper):
+    with pytest.raises(TableError) as err:
+        paper.lookup("a_U", rmin=0.5e-3, ratio=2, strength_ratio=2)
+    msg = str(err.value)
+    assert "table 8" in msg and "a_U" in msg and "0.15-0.3 mm" in msg and "0.5 mm" in msg
+
+
+def test_ratio_not_in_table_lists_available_ratios(paper):
+    with pytest.raises(TableError, match=r"no Rmax/Rmin = 2.5; available: 1.67, 2, 3"):
+        paper.lookup("a_U", rmin=2e-4, ratio=2.5, strength_ratio=2)
+
+
+def test_missing_strength_ratio_and_missing_coefficient(paper):
+    with pytest.raises(TableError, match=r"a_U has no strength ratio 1; available: 2"):
+        paper.lookup("a_U", rmin=2e-4, ratio=2, strength_ratio=1)
+    with pytest.raises(TableError, match="depends on the strength ratio"):
+        paper.lookup("h_U", rmin=2e-4, ratio=2)
+    with pytest.raises(TableError, match=r"no coefficient 'x_U' \(it has: K_B, K_D"):
+        paper.lookup("x_U", rmin=2e-4, ratio=2)
+
+
+def test_folder_table_set_and_its_errors(tmp_path):
+    (tmp_path / "t.csv").write_text(
+        "table,coefficient,rmin_mm,ratio,value\nfit,K_E,0.1,2,1.0\nfit,K_E,0.3,2,2.0\nfit,K_E,0.5,2,\n")
+    ts = load(tmp_path)
+    assert ts.lookup("K_E", rmin=0.25e-3, ratio=2).value == pytest.approx(1.75)
+    with pytest.raises(TableError, match="outside the table"):
+        ts.lookup("K_E", rmin=0.5e-3, ratio=2)  # the blank 0.5 cell is absent, not zero
+    (tmp_path / "u.csv").write_text("table,coefficient,rmin_mm,ratio,value\nfit,K_E,0.1,2,3.0\n")
+    with pytest.raises(TableError, match="appears twice"):
+        load(tmp_path)
+    with pytest.raises(TableError, match="no such folder"):
+        load(tmp_path / "nope")
+    (tmp_path / "u.csv").write_text("table,coefficient,value\nfit,K_E,abc\n")
+    with pytest.raises(TableError, match=r"u.csv:2: not a number"):
+        load(tmp_path)
+
+
+def test_as_dict_carries_cells_and_weights(paper):
+    d = paper.lookup("b_U", 2e-4, 2, 2).as_dict()
+    assert d["query"] == {"rmin_mm": pytest.approx(0.2), "ratio": 2, "strength_ratio": 2}
+    assert [c["value"] for c in d["cells"]] == [1.077, 2.19]
+    assert sum(c["weight"] for c in d["cells"]) == pytest.approx(1)
+    assert d["cells"][0]["source"].startswith("table 8, p. 1265")
