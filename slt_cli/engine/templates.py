@@ -42,8 +42,21 @@ def _template_names(env: jinja2.Environment, name: str, seen: set[str]) -> None:
             _template_names(env, child, seen)
 
 
+def _folder_state(root: str | None) -> tuple:
+    folder = Path(root) if root else paths.TEMPLATES
+    return tuple(sorted((p.name, p.stat().st_mtime_ns, p.stat().st_size)
+                        for p in folder.glob("*") if p.is_file()))
+
+
 def template_hash(name: str, root: str | None = None) -> str:
     """sha256 over the template and everything it references, in name order."""
+    # Cached on the folder's mtimes: a plan computes thousands of keys, and parsing
+    # the templates for each costs more than the rest of the dry run.
+    return _template_hash(name, root, _folder_state(root))
+
+
+@lru_cache(maxsize=256)
+def _template_hash(name: str, root: str | None, _state: tuple) -> str:
     env = environment(root)
     try:
         names: set[str] = set()
