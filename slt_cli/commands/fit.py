@@ -1,0 +1,90 @@
+"""``slt fit SPEC``: the regressions of section 2.3 on plan results, into tables/yade (tables 4-13 layout).
+
+For each plan of SPEC: consolidate ``DIR/runs`` into ``DIR/plans/<PLAN>/results.csv`` (or read that
+table if there are no runs, e.g. one copied from elsewhere), fit, write the cells to ``--to``
+(default tables/yade) and the figures to ``DIR/plans/<PLAN>/figures/``.  A fit that lacks data is
+skipped with a line saying so.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+
+
+def _frame(plan: str, out_dir: Path, profile: str | None, seed: int):
+    from ..plans import results
+
+    has_runs = (out_dir / "runs").is_dir() and any((out_dir / "runs").glob("*/result.h5"))
+    if has_runs:
+        frame = results.collect(plan, out_dir, profile=profile, seed=seed)
+        if (frame["status"] != results.MISSING).any():  # a plan never run gets no table of blanks
+            return results.write(frame, plan, out_dir), "consolidated"
+    if results.results_path(plan, out_dir).is_file():
+        return results.read(plan, out_dir), "read"
+    return None, None
+
+
+@click.command("fit")
+@click.argument("spec", metavar="SPEC")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("slt-out"), show_default=True,
+              help="Output folder of run-plan (runs/ and plans/<PLAN>/results.csv).")
+@click.option("--to", "to_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Where the fitted tables go (default: tables/yade).")
+@click.option("--profile", type=click.Choice(["smoke", "fast", "paper"]), default=None,
+              help="Profile the plans ran at (default: the one whose runs are there).")
+@click.option("--seed", type=int, default=1, show_default=True, help="Packing seed the plans ran with.")
+@click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+@click.option("--json", "as_json", is_flag=True, help="Print what was fitted and written as JSON.")
+def fit(spec, out_dir, to_dir, profile, seed, no_figures, as_json):
+    """Fit the paper's coefficients (tables 4-13) to the results of plans SPEC (A, A..I, A,C,F, BR)."""
+    from ..paths import YADE_TABLES
+    from ..plans import definitions, figures
+    from ..plans import fit as fitmod
+
+    plans = definitions.parse_spec(spec)
+    to_dir = Path(to_dir) if to_dir is not None else YADE_TABLES
+    report = {"out": str(out_dir), "to": str(to_dir), "plans": {}, "files": {}, "notes": []}
+    fitted = []
+    for plan in plans:
+        frame, how = _frame(plan, out_dir, profile, seed)
+        if frame is None:
+            line = (f"plan {plan}: no results in {out_dir} (run `slt run-plan {plan} --out {out_dir}` "
+                    "first); skipped")
+            report["notes"].append(line)
+            report["plans"][plan] = {"runs": 0, "ok": 0, "cells": 0, "figures": []}
+            continue
+        result = fitmod.fit_plan(plan, frame)
+        plan_dir = out_dir / "plans" / plan
+        for name, table in result.extra.items():
+            plan_dir.mkdir(parents=True, exist_ok=True)
+            table.to_csv(plan_dir / f"{name}.csv", index=False)
+        figs = [] if no_figures else [str(p) for p in figures.figures(plan, frame, result, plan_dir / "figures")]
+        report["plans"][plan] = {"runs": int(len(frame)), "ok": int((frame["status"] == "ok").sum()),
+                                 "table": how, "cells": len(result.cells), "figures": figs}
+        report["notes"].extend(result.notes)
+        fitted.append(result)
+    if all(not i["runs"] for i in report["plans"].values()):
+        raise InputError(f"no results for plans {spec} in {out_dir}; run `slt run-plan {spec} --out {out_dir}` "
+                         "first (or put a results.csv in DIR/plans/<PLAN>/)")
+    if not any(r.cells for r in fitted):
+        report["notes"].append("nothing fitted: no table written")
+    else:
+        report["files"] = {name: str(to_dir / name) for name in
+                           fitmod.write_tables([r for r in fitted if r.cells], to_dir)}
+    if as_json:
+        click.echo(json.dumps(report, indent=1))
+        return
+    for plan, info in report["plans"].items():
+        if info["runs"]:
+            click.echo(f"plan {plan}: {info['ok']} of {info['runs']} runs ok, {info['cells']} cells fitted, "
+                       f"{len(info['figures'])} figures")
+    for name, path in report["files"].items():
+        click.echo(f"wrote {path}")
+    for line in report["notes"]:
+        click.echo(f"note: {line}")

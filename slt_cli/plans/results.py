@@ -1,0 +1,223 @@
+"""One table per plan: a row per run with its inputs, macro outputs, status and cost.
+
+``consolidate(plan, out_dir)`` expands the plan, finds each run's ``result.h5`` (by scanning
+``out_dir/runs/*/result.h5`` for the same ``spec`` attribute, packing key aside, so a changed template
+hash does not orphan finished runs; where files do not match, by the runner's key), parses it with ``engine.parse.macro_properties`` and writes
+``out_dir/plans/<PLAN>/results.csv``.  Units are in the column names (mm, MPa, GPa, s), as in the plan
+files, so the table reads without a legend.  A run without a result file is ``missing``; a file that
+does not parse is ``failed`` with the parser's reason; nothing here raises for one bad run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ..engine.spec import canonical_json
+from ..errors import SltError
+from . import definitions
+
+INPUTS = ["rmin_mm", "ratio", "sigma_cn_MPa", "tau_cs_MPa", "strength_ratio", "kk", "E_c_GPa", "mu",
+          "porosity", "normal_stress_MPa", "confining_MPa"]
+# macro property (SI, parse's name) -> (column, factor from SI)
+OUTPUTS = {
+    "sigma_t": ("sigma_t_MPa", 1e-6),
+    "fc": ("fc_MPa", 1e-6),
+    "E": ("E_GPa", 1e-9),
+    "nu": ("nu", 1.0),
+    "tau_peak": ("tau_peak_MPa", 1e-6),
+    "peak_deviator": ("peak_deviator_MPa", 1e-6),
+    "sigma1_peak": ("sigma1_peak_MPa", 1e-6),
+}
+RUN_INFO = ["status", "reason", "wall_time_s", "steps", "coordination", "n_disks", "n_bonds",
+            "broken_normal", "broken_shear", "stop_reason"]
+COLUMNS = (["plan", "index", "run_key", "kind", "profile", "seed"] + INPUTS
+           + [col for col, _ in OUTPUTS.values()] + RUN_INFO + ["result"])
+MISSING = "missing"
+
+
+def row(run: definitions.PlanRun, props: dict, key: str = "", result: str = "") -> dict:
+    """The results row of one run from its macro properties (SI, as parse returns them)."""
+    s = run.spec
+    m, ld = s["micro"], s["loading"]
+    out = {
+        "plan": run.plan, "index": run.index, "run_key": key, "kind": s["kind"],
+        "profile": s["profile"], "seed": s["seed"],
+        "rmin_mm": _r(m["rmin"] * 1e3), "ratio": m["ratio"], "sigma_cn_MPa": _r(m["sigma_cn"] * 1e-6),
+        "tau_cs_MPa": _r(m["tau_cs"] * 1e-6), "strength_ratio": _r(m["tau_cs"] / m["sigma_cn"]),
+        "kk": m["kk"], "E_c_GPa": _r(m["E_c"] * 1e-9), "mu": m["mu"], "porosity": m["porosity"],
+        "normal_stress_MPa": _r(ld["normal_stress"] * 1e-6), "confining_MPa": _r(ld["confining"] * 1e-6),
+    }
+    for name, (col, factor) in OUTPUTS.items():
+        v = props.get(name)
+        out[col] = float(v) * factor if _finite(v) else math.nan
+    out["status"] = str(props.get("status", MISSING))
+    out["reason"] = str(props.get("reason", "") or "")
+    out["wall_time_s"] = _num(props.get("wall_time"))
+    out["steps"] = _num(props.get("steps"))
+    out["coordination"] = _num(props.get("coordination"))
+    out["n_disks"] = _num(props.get("n_disks"))
+    out["n_bonds"] = _num(props.get("n_bonds"))
+    # bonds broken in tension and in shear by the end of the run: which failure mode of table 2 won
+    out["broken_normal"] = _num(props.get("broken_normal"))
+    out["broken_shear"] = _num(props.get("broken_shear"))
+    out["stop_reason"] = str(props.get("stop_reason", "") or "")
+    out["result"] = result
+    return out
+
+
+def _r(x: float) -> float:
+    return float(f"{x:.10g}")  # 0.15000000000000002 -> 0.15: cells key on these values
+
+
+def _finite(v) -> bool:
+    try:
+        return v is not None and math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
+def _num(v) -> float:
+    return float(v) if _finite(v) else math.nan
+
+
+def _identity(spec: dict) -> str:
+    """What matches a stored spec to a plan's: the test spec without what the runner adds."""
+    return canonical_json({k: v for k, v in spec.items() if k != "packing_key"})
+
+
+_SCAN_CACHE: dict[str, tuple[int, str | None]] = {}  # path -> (mtime_ns, identity): files read once
+
+
+def _scan(out_dir: Path) -> dict[str, Path]:
+    """identity -> result file, for every finished run under out_dir/runs."""
+    import h5py
+
+    found: dict[str, Path] = {}
+    for path in sorted((out_dir / "runs").glob("*/result.h5")):
+        try:
+            mtime = path.stat().st_mtime_ns
+        except OSError:
+            continue
+        cached = _SCAN_CACHE.get(str(path))
+        if cached is None or cached[0] != mtime:
+            ident = None
+            try:
+                with h5py.File(path, "r") as h5:
+                    text = h5.attrs.get("spec", "")
+                text = text.decode() if isinstance(text, bytes) else str(text)
+                ident = _identity(json.loads(text))
+            except (OSError, ValueError, AttributeError):
+                pass  # unreadable or spec-less files are not ours to match
+            cached = _SCAN_CACHE[str(path)] = (mtime, ident)
+        if cached[1] is not None:
+            found.setdefault(cached[1], path)
+    return found
+
+
+def _expected(spec: dict, out_dir: Path) -> tuple[str, Path | None]:
+    """The runner's own key and result path (slow: it hashes the templates), for files the scan
+    could not match by their spec attribute."""
+    try:
+        from ..engine import runner
+        planned = runner.plan_run(spec)
+        return planned.key, planned.result_path(out_dir)
+    except (ImportError, SltError, OSError):
+        return "", None
+
+
+def _broken(path: Path) -> dict:
+    """Final broken-bond counts from /series (not part of parse's macro properties)."""
+    import h5py
+
+    out = {}
+    with h5py.File(path, "r") as h5:
+        series = h5.get("series")
+        for name in ("broken_normal", "broken_shear"):
+            if series is not None and name in series and len(series[name]):
+                out[name] = float(series[name][-1])
+    return out
+
+
+def _props(path: Path) -> dict:
+    try:
+        from ..engine.parse import macro_properties
+    except ImportError:
+        return {"status": "failed", "reason": "engine.parse is not available to read the result"}
+    try:
+        props = dict(macro_properties(path))
+        props.update(_broken(path))
+        return props
+    except SltError as err:
+        return {"status": "failed", "reason": f"parse: {err}"}
+    except Exception as err:  # a corrupt file must not stop the table
+        return {"status": "failed", "reason": f"parse: {type(err).__name__}: {err}"}
+
+
+def collect(plan: str, out_dir, profile: str | None = None, seed: int = 1, plans_folder=None):
+    """The results table of one plan (a pandas DataFrame), without writing it.
+
+    ``profile=None`` takes the profile whose runs are present (the most found; ``fast`` if none), so
+    a caller that does not know how the plan was run still gets its table."""
+    import pandas as pd
+
+    out_dir = Path(out_dir)
+    scanned = _scan(out_dir) if (out_dir / "runs").is_dir() else {}
+    if profile is None:
+        profiles = ("fast", "smoke", "paper")
+        expansions = {p: definitions.expand_plan(plan, profile=p, seed=seed, folder=plans_folder)
+                      for p in profiles}
+        profile = max(profiles, key=lambda p: sum(_identity(r.spec) in scanned for r in expansions[p]))
+        runs = expansions[profile]
+    else:
+        runs = definitions.expand_plan(plan, profile=profile, seed=seed, folder=plans_folder)
+    # files whose spec attribute matched no run of this plan: perhaps a spec stored in another form;
+    # then ask the runner where each missing run would be (costly, so only then)
+    matched = {_identity(r.spec) for r in runs} & set(scanned)
+    unmatched = len(scanned) > len(matched)
+    rows = []
+    for run in runs:
+        path = scanned.get(_identity(run.spec))
+        key = path.parent.name if path is not None else ""
+        if path is None and unmatched:
+            key, path = _expected(run.spec, out_dir)
+        if path is None or not path.exists():
+            rows.append(row(run, {"status": MISSING, "reason": "no result.h5 yet"}, key=key))
+            continue
+        rows.append(row(run, _props(path), key=key, result=str(path.relative_to(out_dir))))
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def results_path(plan: str, out_dir) -> Path:
+    return Path(out_dir) / "plans" / plan / "results.csv"
+
+
+def consolidate(plan: str, out_dir, profile: str | None = None, seed: int = 1, plans_folder=None):
+    """Collect one plan's runs and write out_dir/plans/<PLAN>/results.csv; returns the DataFrame.
+    ``plans_folder`` reads the plan from another folder than tables/plans (tests, custom plans)."""
+    return write(collect(plan, out_dir, profile=profile, seed=seed, plans_folder=plans_folder), plan, out_dir)
+
+
+def write(frame, plan: str, out_dir):
+    """Write a plan's table to out_dir/plans/<PLAN>/results.csv (atomically); returns the frame."""
+    path = results_path(plan, out_dir)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".csv.tmp")
+    frame.to_csv(tmp, index=False)
+    tmp.replace(path)  # a reader never sees half a table
+    return frame
+
+
+def read(plan: str, out_dir):
+    """A plan's results.csv as written by consolidate (reason/result as text, blanks kept)."""
+    import pandas as pd
+
+    return pd.read_csv(results_path(plan, out_dir), keep_default_na=True,
+                       dtype={"reason": str, "result": str, "run_key": str, "status": str})
+
+
+def summary(frame) -> dict:
+    """Counts by status, for the line `run-plan` and `fit` print."""
+    counts = frame["status"].value_counts().to_dict()
+    return {"runs": int(len(frame)), **{str(k): int(v) for k, v in counts.items()}}
