@@ -1,0 +1,238 @@
+"""``slt run-plan SPEC``: run the paper's numerical plans (A–I, BR) on a pool of YADE workers.
+
+Thin driver: the plans helper's ``definitions.expand`` says which runs, the runner runs
+one, the executor runs many.  A finished run is never recomputed, so rerunning the same
+command after a failure or an interruption resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+from collections import Counter
+from pathlib import Path
+
+import click
+
+from ..engine import runner
+from ..engine.profile import YadeProfile
+from ..errors import RunError, SetupError
+from ..plans import costs
+from ..plans.executor import DEFAULT_WORKERS, execute, make_executor
+
+PROFILES = ("smoke", "fast", "paper")
+EXIT_INTERRUPTED = 130
+
+
+def expand_spec(spec_str: str, profile: str, seed: int) -> list[tuple[str, dict]]:
+    """(plan, spec) for every run of SPEC, from slt_cli.plans.definitions.expand."""
+    try:
+        from ..plans import definitions
+    except ImportError as err:
+        raise SetupError("plan definitions are missing (slt_cli/plans/definitions.py); "
+                         "reinstall slt with `make setup`") from err
+    return [(str(plan), spec) for plan, spec in definitions.expand(spec_str, profile=profile, seed=seed)]
+
+
+def _consolidator():
+    try:
+        from ..plans import results
+    except ImportError:
+        return None
+    return getattr(results, "consolidate", None)
+
+
+def _params(spec: dict) -> dict:
+    return {k: v for k, v in spec.items() if k != "kind"}
+
+
+def _fmt_seconds(s: float) -> str:
+    if s < 90:
+        return f"{s:.0f} s"
+    if s < 5400:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
+def plan_table(items, out_dir: Path, template_root=None) -> list[dict]:
+    """One row per run: plan, key, kind, params, done, and what the estimate needs."""
+    rows = []
+    for plan, spec in items:
+        planned = runner.plan_run(spec, template_root)
+        rows.append({"plan": plan, "key": planned.key, "kind": planned.kind,
+                     "params": _params(planned.spec),
+                     "done": planned.result_path(out_dir).exists(),
+                     "profile": spec.get("profile"),
+                     "packing_key": planned.packing.key if planned.packing else None,
+                     "packing_done": (planned.packing is None
+                                      or planned.packing.result_path(out_dir).exists()),
+                     "packing_class": (costs.cost_class(planned.packing.spec)[1]
+                                       if planned.packing else None)})
+    return rows
+
+
+def estimate(rows: list[dict], out_dir: Path, workers: int) -> dict:
+    model = costs.CostModel.from_out_dir(out_dir)
+    run_costs, basis = [], {}
+    for r in rows:
+        if not r["done"]:
+            c, how = model.cost(r["kind"], r["profile"])
+            run_costs.append(c)
+            basis[f"{r['kind']}/{r['profile']}"] = {"seconds": c, "from": how}
+    packs = {r["packing_key"]: r for r in rows if r["packing_key"] and not r["packing_done"]}
+    pack_costs = []
+    for r in packs.values():
+        c, how = model.cost("packing", r["packing_class"], default_profile=r["profile"])
+        pack_costs.append(c)
+        label = r["packing_class"] or r["profile"]
+        basis[f"packing/{label}"] = {"seconds": c, "from": how}
+    # Packings are built first, then the tests: two phases, each spread over the workers.
+    seconds = costs.estimate_seconds(pack_costs, workers) + costs.estimate_seconds(run_costs, workers)
+    return {"estimated_seconds": seconds, "packings_to_generate": len(packs), "cost_basis": basis}
+
+
+def _print_dry_run(spec_str, rows, est, workers, out_dir):
+    by_plan: dict[str, Counter] = {}
+    for r in rows:
+        c = by_plan.setdefault(r["plan"], Counter())
+        c["runs"] += 1
+        c["done"] += r["done"]
+    for plan, c in by_plan.items():
+        click.echo(f"plan {plan}: {c['runs']} runs, {c['done']} done, {c['runs'] - c['done']} to run")
+    done = sum(r["done"] for r in rows)
+    click.echo(f"total: {len(rows)} runs, {done} done, {len(rows) - done} to run, "
+               f"{est['packings_to_generate']} packings to generate, in {out_dir}")
+    basis = ", ".join(f"{k} {v['seconds']:.0f} s ({v['from']})" for k, v in sorted(est["cost_basis"].items()))
+    click.echo(f"estimated time: {_fmt_seconds(est['estimated_seconds'])} on {workers} workers"
+               + (f" [per run: {basis}]" if basis else ""))
+
+
+def _summary(outcomes, cached_failed, interrupted=False) -> dict:
+    failed = [{"plan": o.plan, "key": o.result.key, "kind": o.result.kind, "status": o.result.status,
+               "reason": o.result.reason, "log": str(o.result.log), "cached": o.result.cached}
+              for o in outcomes if not o.result.ok] + cached_failed
+    counts = Counter(o.result.status for o in outcomes)
+    return {"ran": len(outcomes), "status_counts": dict(counts), "failed": failed,
+            "interrupted": interrupted}
+
+
+def _raise_keyboard_interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+@click.command("run-plan")
+@click.argument("spec")
+@click.option("--profile", type=click.Choice(PROFILES), default="fast", show_default=True,
+              help="Specimen size and resolution of every run.")
+@click.option("--workers", type=click.IntRange(1), default=DEFAULT_WORKERS, show_default=True,
+              help="YADE runs at the same time (one thread each).")
+@click.option("--dry-run", is_flag=True, help="List the runs, how many are done, and the time left.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Seconds per run before it is killed (recorded as timeout, retried next time).")
+@click.option("--retries", type=click.IntRange(0), default=0, show_default=True,
+              help="Relaunches of a run that timed out or crashed, within this invocation.")
+@click.option("--seed", type=int, default=1, show_default=True, help="Packing seed of the plans.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("slt-out"), show_default=True, help="Output folder.")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output on stdout.")
+@click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
+@click.pass_context
+def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_dir, as_json,
+             template_root):
+    """Run plans SPEC: `A`, `A..I`, `A,C,F` or `BR`; finished runs are kept and never rerun."""
+    items = expand_spec(spec, profile=profile, seed=seed)
+    rows = plan_table(items, out_dir, template_root)
+
+    if dry_run:
+        est = estimate(rows, out_dir, workers)
+        if as_json:
+            click.echo(json.dumps({"spec": spec, "profile": profile, "out": str(out_dir),
+                                   "workers": workers, "total": len(rows),
+                                   "done": sum(r["done"] for r in rows), **est,
+                                   "runs": [{k: r[k] for k in ("plan", "key", "kind", "params", "done")}
+                                            for r in rows]}, indent=1))
+        else:
+            _print_dry_run(spec, rows, est, workers, out_dir)
+        return
+
+    yade = YadeProfile.load()
+    yade.check()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    todo = [(plan, s) for (plan, s), r in zip(items, rows) if not r["done"]]
+    cached_failed = []
+    for (plan, s), r in zip(items, rows):
+        if r["done"]:
+            st = runner.read_status(runner.plan_run(s, template_root).result_path(out_dir))
+            if st["status"] != "ok":
+                cached_failed.append({"plan": plan, "key": r["key"], "kind": r["kind"],
+                                      "status": st["status"], "reason": st["reason"],
+                                      "log": str(out_dir / "runs" / r["key"] / runner.LOG),
+                                      "cached": True})
+    if not as_json:
+        click.echo(f"{len(rows)} runs in {spec}: {len(rows) - len(todo)} already done, "
+                   f"{len(todo)} to run on {workers} workers -> {out_dir}", err=True)
+
+    from tqdm import tqdm
+    bar = tqdm(total=len(todo), file=sys.stderr, unit="run", desc=f"run-plan {spec}",
+               dynamic_ncols=True, disable=not todo)
+    failures = Counter()
+
+    def on_result(outcome):
+        if not outcome.result.ok:
+            failures[outcome.result.status] += 1
+            bar.set_postfix_str(", ".join(f"{k} {v}" for k, v in failures.items()))
+        bar.update(1)
+
+    previous = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    outcomes = []
+    try:
+        outcomes = execute(todo, out_dir, make_executor(workers), profile=yade, timeout=timeout,
+                           retries=retries, template_root=template_root, on_result=on_result)
+    except KeyboardInterrupt:
+        bar.close()
+        finished = sum(runner.is_done(s, out_dir, template_root) for _, s in items)
+        click.echo(f"slt: interrupted: {finished} of {len(items)} runs finished and kept; "
+                   f"rerun the same command to resume", err=True)
+        ctx.exit(EXIT_INTERRUPTED)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        bar.close()
+
+    summary = _summary(outcomes, cached_failed)
+    summary["tables"] = _consolidate(sorted({p for p, _ in items}), out_dir, quiet=as_json,
+                                     profile=profile, seed=seed)
+    summary["total"] = len(items)
+    if as_json:
+        click.echo(json.dumps(summary, indent=1))
+    else:
+        ok = sum(1 for o in outcomes if o.result.ok)
+        click.echo(f"ran {len(outcomes)} runs: {ok} ok, {len(outcomes) - ok} not ok; "
+                   f"{len(rows) - len(todo)} were already done")
+        for f in summary["failed"]:
+            click.echo(f"  {f['status']:8s} plan {f['plan']} {f['kind']} {f['key']}: {f['reason']} "
+                       f"(log {f['log']})")
+    if summary["failed"]:
+        raise RunError(f"{len(summary['failed'])} of {len(items)} runs did not finish ok (listed above); "
+                       "rerun the same command to retry timed-out and crashed runs")
+
+
+def _consolidate(plans, out_dir: Path, quiet: bool, profile: str, seed: int) -> dict:
+    """Each plan's consolidated table (out_dir/plans/<PLAN>/results.csv) via plans.results."""
+    consolidate = _consolidator()
+    tables = {}
+    if consolidate is None:
+        return tables
+    for plan in plans:
+        try:
+            frame = consolidate(plan, out_dir, profile=profile, seed=seed)
+        except Exception as err:  # noqa: BLE001 - a table problem must not hide the run summary
+            tables[plan] = f"error: {err}"
+            click.echo(f"slt: warning: plan {plan}: no consolidated table ({err})", err=True)
+            continue
+        path = out_dir / "plans" / plan / "results.csv"
+        tables[plan] = str(path)
+        if not quiet:
+            rows = f" ({len(frame)} rows)" if hasattr(frame, "__len__") else ""
+            click.echo(f"plan {plan}: table {path}{rows}")
+    return tables

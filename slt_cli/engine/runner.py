@@ -1,0 +1,394 @@
+"""Run one simulation: packing first, then render, launch, wait, classify (the thin driver).
+
+Identity and finishing follow signac: a run's folder is named by the hash of its
+spec (with its packing's key) and its template; a run is *finished* when its result
+file exists, and the rendered script writes ``<result>.tmp`` and renames it at the
+very end, so a process that dies never leaves a file that looks finished.
+
+Statuses: ``ok`` and ``failed`` (the script itself reported failure, e.g.
+divergence) come from the result file and are final: a finished run is never
+recomputed.  ``timeout`` and ``crashed`` (no result file; the reason goes to
+``failure.json``) are retried on the next call.
+
+Each subprocess runs in its own session (process group), so a timeout or an
+interruption kills YADE and anything it started, and nothing else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from . import scenes, templates
+from .. import paths
+from .profile import YadeProfile
+from .spec import run_key
+from ..errors import RunError, SetupError
+
+STATUSES = ("ok", "failed", "timeout", "crashed")
+FINAL = ("ok", "failed")  # deterministic outcomes: kept, never recomputed
+SCRIPT, LOG, RESULT, PACKING, FAILURE, LOCK = (
+    "script.py", "log.txt", "result.h5", "packing.h5", "failure.json", ".lock")
+HEADER_SPEC, HEADER_OUTPUT = "# slt-spec: ", "# slt-output: "
+KILL_GRACE = 2.0  # s between SIGTERM and SIGKILL of a run's process group
+INTERRUPTED = "interrupted"
+
+
+class RunInterrupted(RunError):
+    """The plan is stopping (Ctrl-C or SIGTERM): no new run starts."""
+
+
+@dataclass
+class RunResult:
+    key: str
+    kind: str
+    status: str                 # one of STATUSES
+    reason: str                 # "" when ok
+    path: Path                  # the result file (result.h5 / packing.h5); exists iff finished
+    wall_time: float            # s, of the simulation (from the result file when finished)
+    cached: bool                # True: found finished, nothing was run
+    log: Path
+    spec: dict = field(default_factory=dict)  # the full spec, with its packing_key
+    attempts: int = 0           # processes launched by this call
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def finished(self) -> bool:
+        return self.status in FINAL and self.path.exists()
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["path"], d["log"] = str(self.path), str(self.log)
+        return d
+
+
+@dataclass(frozen=True)
+class Planned:
+    """Everything known about a run before it runs: names, keys, files (pure, no I/O beyond
+    reading templates)."""
+
+    kind: str
+    spec: dict                  # full spec: the test spec plus packing_key (if any)
+    key: str
+    template: str
+    template_hash: str
+    packing: "Planned | None" = None
+
+    @property
+    def is_packing(self) -> bool:
+        return self.kind == "packing"
+
+    def folder(self, out_dir) -> Path:
+        return Path(out_dir) / ("packings" if self.is_packing else "runs") / self.key
+
+    def result_path(self, out_dir) -> Path:
+        return self.folder(out_dir) / (PACKING if self.is_packing else RESULT)
+
+
+# -- planning (pure) -------------------------------------------------------------------------
+_HASHES: dict[tuple, str] = {}
+
+
+def _template_hash(name: str, template_root=None) -> str:
+    """templates.template_hash, memoised while no file of the template folder changes
+    (hashing parses every included template: planning 280 runs would parse them 1400 times)."""
+    folder = Path(template_root) if template_root else paths.TEMPLATES
+    try:
+        stamp = tuple(sorted((e.name, e.stat().st_mtime_ns, e.stat().st_size)
+                             for e in os.scandir(folder) if e.is_file()))
+    except OSError:
+        stamp = None
+    key = (name, str(folder), stamp)
+    if stamp is None or key not in _HASHES:
+        _HASHES[key] = templates.template_hash(name, template_root)
+    return _HASHES[key]
+
+
+def plan_packing(pspec: dict, template_root=None) -> Planned:
+    template = scenes.template_for(pspec)
+    th = _template_hash(template, template_root)
+    return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
+                   template=template, template_hash=th)
+
+
+def plan_run(spec: dict, template_root=None) -> Planned:
+    """The run's key and files; a test spec gets its packing's key, never its path."""
+    if spec.get("kind") == "packing":
+        return plan_packing(spec, template_root)
+    pspec = scenes.packing_spec(spec)
+    packing = plan_packing(pspec, template_root) if pspec is not None else None
+    full = dict(spec)
+    if packing is not None:
+        full["packing_key"] = packing.key
+    template = scenes.template_for(spec)
+    th = _template_hash(template, template_root)
+    return Planned(kind=spec["kind"], spec=full, key=run_key(full, th), template=template,
+                   template_hash=th, packing=packing)
+
+
+def is_done(spec: dict, out_dir, template_root=None) -> bool:
+    """True if the run is finished (ok or failed deterministically): run_one would not run it."""
+    return plan_run(spec, template_root).result_path(out_dir).exists()
+
+
+def read_status(path) -> dict:
+    """status, reason, wall_time (and kind, spec) from a finished result or packing file."""
+    import h5py  # here, not at import: `slt run-plan --dry-run` on a fresh tree stays light
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    try:
+        with h5py.File(path, "r") as h5:
+            attrs = h5.attrs
+            status = text(attrs.get("status", "failed"))
+            reason = text(attrs.get("reason", ""))
+            if status not in FINAL:
+                status, reason = "failed", f"result file has unknown status {status!r}"
+            return {"status": status, "reason": reason,
+                    "wall_time": float(attrs.get("wall_time", 0.0)),
+                    "kind": text(attrs.get("kind", "")), "spec": text(attrs.get("spec", "{}"))}
+    except OSError as err:
+        return {"status": "failed", "reason": f"unreadable result file {path}: {err}",
+                "wall_time": 0.0, "kind": "", "spec": "{}"}
+
+
+# -- stopping --------------------------------------------------------------------------------
+_ACTIVE: dict[int, subprocess.Popen] = {}
+_ACTIVE_LOCK = threading.Lock()
+_STOP = threading.Event()
+
+
+def stop_all() -> None:
+    """Stop starting runs and kill every running run's process group (called on Ctrl-C/SIGTERM)."""
+    _STOP.set()
+    with _ACTIVE_LOCK:
+        procs = list(_ACTIVE.values())
+    for proc in procs:
+        _kill_group(proc, grace=0.5)
+
+
+def reset_stop() -> None:
+    """Allow runs again (a new plan in the same process, e.g. in tests)."""
+    _STOP.clear()
+
+
+def stopping() -> bool:
+    return _STOP.is_set()
+
+
+def _kill_group(proc: subprocess.Popen, grace: float = KILL_GRACE) -> None:
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, sig)
+        try:
+            proc.wait(timeout=grace)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    # The leader may be gone while others in its group live on: make sure of the whole group.
+    with contextlib.suppress(ProcessLookupError, PermissionError):
+        os.killpg(proc.pid, signal.SIGKILL)
+
+
+# -- running ---------------------------------------------------------------------------------
+@contextlib.contextmanager
+def _locked(folder: Path):
+    """An exclusive flock on folder/.lock: one process or thread at a time works in a folder."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / LOCK, "a") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _check_header(script: str, planned: Planned, output: Path) -> None:
+    lines = script.splitlines()[:2]
+    if len(lines) < 2 or not lines[0].startswith(HEADER_SPEC) or not lines[1].startswith(HEADER_OUTPUT):
+        raise SetupError(f"template {planned.template} must start with '{HEADER_SPEC.strip()}' "
+                         f"and '{HEADER_OUTPUT.strip()}' lines (docs/architecture.md)")
+    if lines[1][len(HEADER_OUTPUT):].strip() != str(output):
+        raise SetupError(f"template {planned.template}: slt-output line is not the context's output")
+
+
+def _cached(planned: Planned, out_dir) -> RunResult | None:
+    path = planned.result_path(out_dir)
+    if not path.exists():
+        return None
+    st = read_status(path)
+    return RunResult(key=planned.key, kind=planned.kind, status=st["status"], reason=st["reason"],
+                     path=path, wall_time=st["wall_time"], cached=True,
+                     log=planned.folder(out_dir) / LOG, spec=planned.spec)
+
+
+def _render(planned: Planned, out_dir, template_root) -> str:
+    output = planned.result_path(out_dir).resolve()
+    packing_path = (str(planned.packing.result_path(out_dir).resolve())
+                    if planned.packing is not None else None)
+    ctx = scenes.context(planned.spec, output=str(output), packing_path=packing_path,
+                         run_key=planned.key, template_hash=planned.template_hash)
+    script = templates.render(planned.template, ctx, template_root)
+    _check_header(script, planned, output)
+    return script
+
+
+def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | None,
+            template_root) -> RunResult:
+    """One attempt, with the folder lock held by the caller."""
+    folder = planned.folder(out_dir)
+    output = planned.result_path(out_dir)
+    tmp_output = output.with_name(output.name + ".tmp")
+    script_path, log_path, failure_path = folder / SCRIPT, folder / LOG, folder / FAILURE
+    _write_atomic(script_path, _render(planned, out_dir, template_root))
+    for stale in (tmp_output, failure_path):
+        stale.unlink(missing_ok=True)
+
+    status = reason = None
+    returncode = None
+    start = time.monotonic()
+    with open(log_path, "a") as log:
+        log.write(f"=== slt run {planned.key} ({planned.kind}) {time.strftime('%Y-%m-%d %H:%M:%S')}"
+                  f": {' '.join(profile.command(SCRIPT))}\n")
+        log.flush()
+        try:
+            proc = subprocess.Popen(profile.command(SCRIPT), cwd=folder, env=profile.env(),
+                                    stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+        except OSError as err:
+            raise SetupError(f"cannot start {profile.python}: {err}; run `slt doctor`") from err
+        with _ACTIVE_LOCK:
+            _ACTIVE[proc.pid] = proc
+        try:
+            try:
+                returncode = proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                _kill_group(proc)
+                status, reason = "timeout", f"no result after {timeout:g} s (timeout); killed"
+            except BaseException:
+                # Ctrl-C in this thread: kill the run, keep nothing partial, record why.
+                _kill_group(proc, grace=0.5)
+                tmp_output.unlink(missing_ok=True)
+                _write_failure(failure_path, "crashed", INTERRUPTED, time.monotonic() - start, None)
+                raise
+            else:
+                _kill_group(proc, grace=0.1)  # stray children of the script, if any
+        finally:
+            with _ACTIVE_LOCK:
+                _ACTIVE.pop(proc.pid, None)
+    elapsed = time.monotonic() - start
+
+    if status is None and output.exists():
+        st = read_status(output)
+        return RunResult(key=planned.key, kind=planned.kind, status=st["status"],
+                         reason=st["reason"], path=output, wall_time=st["wall_time"] or elapsed,
+                         cached=False, log=log_path, spec=planned.spec, attempts=1)
+    if status is None:
+        status = "crashed"
+        reason = INTERRUPTED if _STOP.is_set() else (
+            f"exit code {returncode} without {output.name}; last log line: {_last_line(log_path)!r}")
+    tmp_output.unlink(missing_ok=True)
+    _write_failure(failure_path, status, reason, elapsed, returncode)
+    return RunResult(key=planned.key, kind=planned.kind, status=status, reason=reason, path=output,
+                     wall_time=elapsed, cached=False, log=log_path, spec=planned.spec, attempts=1)
+
+
+def _write_failure(path: Path, status, reason, elapsed, returncode) -> None:
+    _write_atomic(path, json.dumps({"status": status, "reason": reason, "wall_time": elapsed,
+                                    "returncode": returncode,
+                                    "time": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=1) + "\n")
+
+
+def _last_line(path: Path, limit: int = 160) -> str:
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - 4096))
+            lines = [ln for ln in fh.read().decode(errors="replace").splitlines()
+                     if ln.strip() and not ln.startswith("=== slt run")]
+    except OSError:
+        return ""
+    return lines[-1][:limit] if lines else ""
+
+
+def _run_planned(planned: Planned, out_dir, profile, timeout, template_root, retries) -> RunResult:
+    cached = _cached(planned, out_dir)
+    if cached is not None:
+        return cached
+    attempts = 0
+    with _locked(planned.folder(out_dir)):
+        # Another worker may have finished it while we waited for the lock.
+        cached = _cached(planned, out_dir)
+        if cached is not None:
+            return cached
+        while True:
+            if _STOP.is_set():
+                raise RunInterrupted(f"run {planned.key} not started: interrupted")
+            result = _launch(planned, out_dir, profile, timeout, template_root)
+            attempts += 1
+            result.attempts = attempts
+            if result.status in FINAL or attempts > retries or result.reason == INTERRUPTED:
+                return result
+
+
+def ensure_packing(spec: dict, out_dir, profile: YadeProfile | None = None,
+                   timeout: float | None = None, template_root=None, retries: int = 0) -> RunResult | None:
+    """The test's packing, generated once per packing spec under a lock; None if it needs none."""
+    planned = plan_run(spec, template_root)
+    if planned.packing is None:
+        return None
+    return _run_planned(planned.packing, out_dir, profile or YadeProfile.load(), timeout,
+                        template_root, retries)
+
+
+def run_one(spec: dict, out_dir, profile: YadeProfile | None = None, timeout: float | None = None,
+            template_root=None, *, retries: int = 0) -> RunResult:
+    """Run one spec (a test or a packing) unless finished; its packing first.
+
+    ``retries`` relaunches a run that timed out or crashed (never one that finished).
+    Raises SetupError for a broken setup (template, interpreter) and RunInterrupted when the
+    plan is stopping; every simulation outcome is a RunResult, never an exception.
+    """
+    if _STOP.is_set():
+        raise RunInterrupted("interrupted: no new run starts")
+    profile = profile or YadeProfile.load()
+    out_dir = Path(out_dir)
+    planned = plan_run(spec, template_root)
+    cached = _cached(planned, out_dir)
+    if cached is not None:
+        return cached
+    if planned.packing is not None:
+        pack = _run_planned(planned.packing, out_dir, profile, timeout, template_root, retries)
+        if not pack.ok:
+            return RunResult(key=planned.key, kind=planned.kind, status=pack.status,
+                             reason=f"packing {pack.key}: {pack.reason}",
+                             path=planned.result_path(out_dir), wall_time=0.0, cached=pack.cached,
+                             log=pack.log, spec=planned.spec, attempts=pack.attempts)
+    return _run_planned(planned, out_dir, profile, timeout, template_root, retries)
+
+
+def header_spec(script_text: str) -> dict:
+    """The spec a rendered script was made from (its first line), for tools that read scripts."""
+    first = script_text.splitlines()[0] if script_text else ""
+    if not first.startswith(HEADER_SPEC):
+        raise SetupError(f"script lacks the '{HEADER_SPEC.strip()}' line")
+    return json.loads(first[len(HEADER_SPEC):])
+

@@ -1,0 +1,1 @@
+"""Numerical plans A–I: definitions (which runs), executors (how they run), results (tables)."""

@@ -1,0 +1,146 @@
+"""Where runs execute: executors in the concurrent.futures style, and the plan loop.
+
+Anything with ``submit(fn, *args, **kwargs) -> Future``, ``map`` and ``shutdown`` (a
+``concurrent.futures.Executor``) can run a plan: the local pool of worker threads
+(the work itself is a subprocess, so threads do not fight over the GIL), a
+synchronous executor for tests, or later a Dask ``Client.get_executor()``, since
+``runner.run_one`` is a module-level function of picklable arguments and returns a
+picklable dataclass.  See docs/runner.md.
+"""
+
+from __future__ import annotations
+
+import threading
+from concurrent.futures import Executor, Future, ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+from ..engine import runner
+from ..engine.profile import YadeProfile
+from ..errors import SetupError
+
+DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
+
+
+class LocalExecutor(Executor):
+    """N worker threads on this machine, each waiting on one YADE subprocess at a time."""
+
+    def __init__(self, workers: int = DEFAULT_WORKERS):
+        if workers < 1:
+            raise ValueError("workers must be >= 1")
+        self.workers = workers
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="slt-worker")
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        return self._pool.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+
+class SyncExecutor(Executor):
+    """Runs each call at submit time in the caller's thread (signac-flow's fake scheduler):
+    deterministic order, exceptions land in the Future, Ctrl-C propagates."""
+
+    workers = 1
+
+    def __init__(self):
+        self._shutdown = False
+        self.calls: list[tuple] = []  # (fn name, args) in submission order, for tests
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        if self._shutdown:
+            raise RuntimeError("cannot submit after shutdown")
+        self.calls.append((getattr(fn, "__name__", repr(fn)), args))
+        future: Future = Future()
+        future.set_running_or_notify_cancel()
+        try:
+            result = fn(*args, **kwargs)
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as err:  # noqa: BLE001 - delivered through the Future
+            future.set_exception(err)
+        else:
+            future.set_result(result)
+        return future
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._shutdown = True
+
+
+FakeScheduler = SyncExecutor
+
+
+def make_executor(workers: int = DEFAULT_WORKERS) -> Executor:
+    return LocalExecutor(workers)
+
+
+# -- the plan loop ---------------------------------------------------------------------------
+@dataclass
+class Outcome:
+    """One planned run and how it ended."""
+
+    plan: str
+    spec: dict
+    result: runner.RunResult
+
+
+def _error_result(spec: dict, err: Exception, out_dir: Path) -> runner.RunResult:
+    # A setup problem in one run (e.g. a template missing for a kind) is that run's failure,
+    # recorded and retried next time; it does not stop the others.
+    return runner.RunResult(key="?", kind=str(spec.get("kind", "?")), status="crashed",
+                            reason=f"{type(err).__name__}: {err}", path=Path(out_dir) / "?",
+                            wall_time=0.0, cached=False, log=Path(out_dir) / "?", spec=spec)
+
+
+def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
+            profile: YadeProfile | None = None, timeout: float | None = None, retries: int = 0,
+            template_root=None, on_result: Callable[[Outcome], None] | None = None,
+            on_packing: Callable[[runner.RunResult | None], None] | None = None) -> list[Outcome]:
+    """Run every (plan, spec) not finished yet; one failure never stops the others.
+
+    Distinct packings are submitted first, so the workers build them in parallel instead of
+    one worker waiting on another's packing lock.  On KeyboardInterrupt (Ctrl-C, or SIGTERM
+    turned into it by the caller) every running YADE process group is killed, queued runs are
+    cancelled, and the interrupt propagates: finished results stay, nothing partial remains.
+    """
+    items = list(items)
+    out_dir = Path(out_dir)
+    profile = profile or YadeProfile.load()
+    kw = dict(profile=profile, timeout=timeout, template_root=template_root, retries=retries)
+    outcomes: list[Outcome] = []
+    lock = threading.Lock()
+    runner.reset_stop()  # a previous, interrupted plan in this process must not block this one
+    try:
+        packings: dict[str, dict] = {}
+        for _, spec in items:
+            try:
+                planned = runner.plan_run(spec, template_root)
+            except SetupError:
+                continue  # reported by its own run below
+            if planned.packing is not None and not planned.packing.result_path(out_dir).exists():
+                packings.setdefault(planned.packing.key, spec)
+        pack_futures = [executor.submit(runner.ensure_packing, spec, out_dir, **kw)
+                        for spec in packings.values()]
+        futures = {executor.submit(runner.run_one, spec, out_dir, **kw): (plan, spec)
+                   for plan, spec in items}
+        for fut in as_completed(pack_futures):
+            if on_packing is not None and fut.exception() is None:
+                on_packing(fut.result())
+        for fut in as_completed(futures):
+            plan, spec = futures[fut]
+            err = fut.exception()
+            if isinstance(err, runner.RunInterrupted):
+                continue
+            result = _error_result(spec, err, out_dir) if err is not None else fut.result()
+            outcome = Outcome(plan=plan, spec=spec, result=result)
+            with lock:
+                outcomes.append(outcome)
+            if on_result is not None:
+                on_result(outcome)
+    except BaseException:
+        runner.stop_all()
+        executor.shutdown(wait=True, cancel_futures=True)
+        raise
+    return outcomes

@@ -1,0 +1,70 @@
+"""pytest fixtures for the fake YADE; import them into a test module's namespace."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+from pathlib import Path
+
+import pytest
+
+from . import scene
+
+FAKE = Path(__file__).resolve().parent / "fake_yade.py"
+
+
+class FakeYade:
+    """Writes the wrapper interpreter and reads back what the fake did."""
+
+    def __init__(self, root: Path, monkeypatch=None):
+        self.root = root
+        self.bin = root / "bin"
+        self.bin.mkdir(parents=True, exist_ok=True)
+        self.wrapper = self.bin / "fake-python3.11"
+        self.calls_file = root / "calls.jsonl"
+        # A folder that looks like YADE's `py` folder, so profile.check() passes.
+        self.pythonpath = root / "yade-py"
+        (self.pythonpath / "yade").mkdir(parents=True, exist_ok=True)
+        self.monkeypatch = monkeypatch
+        self.configure()
+
+    def configure(self, mode: str = "ok", sleep: float = 1.0, fail_seeds=(), kinds=()) -> "FakeYade":
+        # The runner hands YADE a minimal environment, so the fake's switches are baked into
+        # the wrapper rather than inherited.
+        env = {"FAKE_YADE_MODE": mode, "FAKE_YADE_SLEEP": str(sleep),
+               "FAKE_YADE_FAIL_SEEDS": ",".join(str(s) for s in fail_seeds),
+               "FAKE_YADE_KINDS": ",".join(kinds), "FAKE_YADE_CALLS": str(self.calls_file),
+               "FAKE_YADE_STATE": str(self.root)}
+        exports = "".join(f"export {k}={shlex.quote(v)}\n" for k, v in env.items())
+        self.wrapper.write_text(f"#!/bin/sh\n{exports}exec {shlex.quote(sys.executable)} "
+                                f"{shlex.quote(str(FAKE))} \"$@\"\n")
+        self.wrapper.chmod(0o755)
+        return self
+
+    def env(self) -> dict:
+        return {"SLT_YADE_PYTHON": str(self.wrapper), "SLT_YADE_PYTHONPATH": str(self.pythonpath),
+                "SLT_YADE_THREADS": "1"}
+
+    def calls(self, kind: str | None = None) -> list[dict]:
+        if not self.calls_file.exists():
+            return []
+        rows = [json.loads(line) for line in self.calls_file.read_text().splitlines() if line]
+        return [r for r in rows if kind is None or r["kind"] == kind]
+
+
+@pytest.fixture
+def fake_yade(tmp_path, monkeypatch):
+    """The fake interpreter as SLT_YADE_PYTHON, and the fixture scene in place of scenes."""
+    fake = FakeYade(tmp_path / "fake", monkeypatch)
+    for k, v in fake.env().items():
+        monkeypatch.setenv(k, v)
+    monkeypatch.chdir(tmp_path)  # no stray ./slt.toml
+    scene.install(monkeypatch)
+    from slt_cli.engine import runner
+    runner.reset_stop()
+    yield fake
+    runner.reset_stop()
+
+
+TEMPLATE_ROOT = str(scene.TEMPLATES)
