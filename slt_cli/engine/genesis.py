@@ -1,0 +1,83 @@
+"""Specimen genesis: the packing spec (every default filled in here) and the packing template context.
+
+A packing is its own run (``DIR/packings/<key>/packing.h5``), keyed like a test run; tests hold the
+packing's key. ``yade_templates/packing.py.j2`` reads every parameter from the spec, so the rendered
+script reruns by hand. See docs/cbm-on-yade.md for the procedure and its measured cost.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from .spec import canonical_json, run_key
+from .templates import template_hash
+
+TEMPLATE = "packing.py.j2"
+
+# Genesis controls (not material properties). E_gen only scales the genesis stress: the geometry of a
+# packing past jamming at a given porosity is set by the overlaps, not by the stiffness.
+GENESIS_DEFAULTS = {
+    "porosity": 0.16,
+    "E_gen": 1e8,        # genesis contact kn = E_gen * 1 m
+    "density": 2650.0,
+    "shrink": 0.5,       # radii at placement / drawn radii
+    "damping_grow": 0.3,
+    "damping": 0.8,
+    "grow_stages": 10,
+    "grow_steps": 200,
+    "settle_steps": 100,
+    "unb_tol": 0.03,     # mean unbalanced force ratio that ends settling
+    "max_steps": 200000,
+}
+MAX_POROSITY = 0.18
+# Bonding tolerance and locked-in stress used by the test templates (bond_contacts / lock_kn).
+BOND_GAP = 0.0          # bond pairs with gap <= BOND_GAP*(R1+R2); genesis overlaps already give N >= 3.5
+SIGMA0 = 1e5            # locked-in isotropic stress of a bonded specimen (Pa)
+
+
+def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: int = 1,
+                 **overrides) -> dict:
+    """The normalized spec of one packing (SI); unknown keys are an error."""
+    unknown = sorted(set(overrides) - set(GENESIS_DEFAULTS))
+    if unknown:
+        raise InputError(f"unknown genesis parameter {unknown[0]!r}; known: "
+                         f"{', '.join(sorted(GENESIS_DEFAULTS))}")
+    if not (width > 0 and height > 0):
+        raise InputError(f"packing size {width} x {height} m: both must be positive")
+    if not rmin > 0:
+        raise InputError(f"rmin {rmin} m must be positive")
+    if not ratio >= 1.0:
+        raise InputError(f"ratio Rmax/Rmin {ratio} must be >= 1")
+    if 2 * rmin * ratio > min(width, height) / 4:
+        raise InputError(f"disks of radius up to {rmin * ratio:g} m are too big for a "
+                         f"{width:g} x {height:g} m specimen; use a bigger specimen or smaller rmin")
+    spec = {"kind": "packing", "width": float(width), "height": float(height),
+            "rmin": float(rmin), "ratio": float(ratio), "seed": int(seed)}
+    for k, v in GENESIS_DEFAULTS.items():
+        spec[k] = type(v)(overrides.get(k, v))
+    # Frictionless disks (radii ratio ~1.67) jam at n ~ 0.18-0.19 in a walled box: a looser target
+    # leaves a gas of disks with no contacts (measured: n = 0.20 -> coordination 0.02).
+    if not 0.1 <= spec["porosity"] <= MAX_POROSITY:
+        raise InputError(f"porosity {spec['porosity']} outside 0.1-{MAX_POROSITY}: frictionless genesis "
+                         f"jams denser than n ~ 0.18 (n = 0.18 gave coordination 3.5)")
+    return spec
+
+
+def estimate_disks(width: float, height: float, rmin: float, ratio: float,
+                   porosity: float = GENESIS_DEFAULTS["porosity"]) -> int:
+    """Expected disk count: solid area over the mean disk area of radii uniform in [rmin, ratio*rmin]."""
+    a, b = rmin, rmin * ratio
+    mean_r2 = (a * a + a * b + b * b) / 3.0
+    return int(round((1.0 - porosity) * width * height / (math.pi * mean_r2)))
+
+
+def packing_key(spec: dict) -> str:
+    return run_key(spec, template_hash(TEMPLATE))
+
+
+def packing_context(spec: dict, output: str) -> dict:
+    """Context for rendering packing.py.j2 (output: absolute path of packing.h5)."""
+    h = template_hash(TEMPLATE)
+    return {"spec_json": canonical_json(spec), "output": str(output),
+            "run_key": run_key(spec, h), "template_hash": h}

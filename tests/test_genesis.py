@@ -1,0 +1,134 @@
+"""Packing specs, template contexts and the rendered genesis / CBM scripts (no YADE needed).
+
+Golden files: tests/golden/packing.py, tests/golden/two_disk.py (regenerate: SLT_UPDATE_GOLDEN=1).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import re
+
+import pytest
+
+from slt_cli.engine import genesis
+from slt_cli.engine.spec import canonical_json
+from slt_cli.engine.templates import render, template_hash
+from slt_cli.errors import InputError
+from slt_cli.paths import ROOT, TEMPLATES
+
+GOLDEN = ROOT / "tests" / "golden"
+PAPER = dict(width=50e-3, height=50e-3, rmin=0.2e-3, ratio=1.67)
+
+
+def test_packing_spec_fills_every_default_and_is_json():
+    spec = genesis.packing_spec(**PAPER, seed=3)
+    assert spec["kind"] == "packing" and spec["seed"] == 3
+    assert set(genesis.GENESIS_DEFAULTS) <= set(spec)
+    assert json.loads(canonical_json(spec)) == spec
+
+
+def test_packing_spec_keys_differ_by_seed_and_porosity_not_by_key_order():
+    a = genesis.packing_spec(**PAPER, seed=1)
+    b = genesis.packing_spec(**PAPER, seed=2)
+    c = genesis.packing_spec(**PAPER, seed=1, porosity=0.17)
+    assert len({genesis.packing_key(x) for x in (a, b, c)}) == 3
+    assert genesis.packing_key(dict(reversed(list(a.items())))) == genesis.packing_key(a)
+
+
+@pytest.mark.parametrize("kw, field", [
+    (dict(width=-1.0), "size"), (dict(rmin=0.0), "rmin"), (dict(ratio=0.5), "ratio"),
+    (dict(porosity=0.5), "porosity"), (dict(porosity=0.2), "porosity"), (dict(porosity=0.05), "porosity"), (dict(rmin=5e-3), "too big"), (dict(shrinkk=0.5), "shrinkk"),
+])
+def test_packing_spec_rejects_bad_input_with_one_line(kw, field):
+    args = {**PAPER, **kw}
+    extra = {k: args.pop(k) for k in list(args) if k not in PAPER}
+    with pytest.raises(InputError) as err:
+        genesis.packing_spec(**args, **extra)
+    assert field in str(err.value) and "\n" not in str(err.value)
+
+
+def test_estimate_disks_for_the_paper_specimen():
+    # 50 x 50 mm, Rmin 0.2 mm, ratio 1.67, porosity 0.16: mean disk area pi*(a^2+ab+b^2)/3
+    n = genesis.estimate_disks(**PAPER)
+    a, b = 0.2e-3, 0.334e-3
+    assert n == round(0.84 * 2.5e-3 / (3.141592653589793 * (a * a + a * b + b * b) / 3))
+    assert 9000 < n < 9400
+
+
+def _render_packing(tmp_path):
+    spec = genesis.packing_spec(width=8e-3, height=8e-3, rmin=0.2e-3, ratio=1.67, seed=1)
+    return render("packing.py.j2", genesis.packing_context(spec, "/abs/out/packing.h5")), spec
+
+
+def test_rendered_packing_script_header_and_spec(tmp_path):
+    text, spec = _render_packing(tmp_path)
+    lines = text.splitlines()
+    assert lines[0] == "# slt-spec: " + canonical_json(spec)
+    assert lines[1] == "# slt-output: /abs/out/packing.h5"
+    ast.parse(text)  # valid Python
+    assert genesis.packing_context(spec, "x")["template_hash"] == template_hash("packing.py.j2")
+
+
+def test_template_hash_covers_the_cbm_include():
+    # editing _cbm.py.j2 must invalidate packings and tests: it is part of the hash
+    from slt_cli.engine.templates import _template_names, environment
+    names: set[str] = set()
+    _template_names(environment(), "packing.py.j2", names)
+    assert "_cbm.py.j2" in names
+
+
+FORBIDDEN = re.compile(r"\b(socket|xmlrpc|http\.server|socketserver|yade\.remote|asyncio|multiprocessing)\b")
+
+
+def _imports(text: str) -> set[str]:
+    mods = set()
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.Import):
+            mods |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            mods.add(node.module.split(".")[0])
+    return mods
+
+
+@pytest.mark.parametrize("name", ["_cbm.py.j2", "packing.py.j2", "two_disk.py.j2"])
+def test_scripts_import_only_yade_numpy_h5py_and_stdlib_and_open_no_socket(tmp_path, name):
+    text = (TEMPLATES / name).read_text()
+    assert not FORBIDDEN.search(text), FORBIDDEN.search(text).group(0)
+    if name == "packing.py.j2":
+        text, _ = _render_packing(tmp_path)
+    elif name == "two_disk.py.j2":
+        text = render(name, {"spec_json": "{}", "output": "/x.h5", "template_hash": "h"})
+    assert _imports(text) <= {"math", "numpy", "yade", "h5py", "json", "os", "sys", "time"}, _imports(text)
+
+
+def test_cbm_include_is_plain_python_without_template_variables():
+    text = (TEMPLATES / "_cbm.py.j2").read_text()
+    assert "{{" not in text
+    assert render("_cbm.py.j2", {}) .strip().splitlines()[-1] == text.strip().splitlines()[-1]
+    ast.parse(text)
+
+
+def _golden(name: str, text: str):
+    path = GOLDEN / name
+    if os.environ.get("SLT_UPDATE_GOLDEN") == "1" or not path.exists():
+        if not path.exists() and os.environ.get("SLT_UPDATE_GOLDEN") != "1":
+            pytest.fail(f"golden file {path} missing; create it with SLT_UPDATE_GOLDEN=1")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    assert text == path.read_text(), f"{name} changed; if intended, rerun with SLT_UPDATE_GOLDEN=1"
+
+
+def test_golden_packing_script(tmp_path):
+    text, _ = _render_packing(tmp_path)
+    # the template hash line depends on every template's text: compare the rest
+    _golden("packing.py", re.sub(r'TEMPLATE_HASH = "[0-9a-f]+"', 'TEMPLATE_HASH = "<hash>"', text))
+
+
+def test_golden_two_disk_script():
+    spec = {"kind": "two_disk", "r1": 2e-4, "r2": 3e-4, "E_c": 1e10, "kk": 3.5, "sigma_cn": 2e7,
+            "tau_cs": 5e7, "mu": 0.5, "density": 2650.0}
+    text = render("two_disk.py.j2", {"spec_json": canonical_json(spec), "output": "/abs/td.h5",
+                                     "template_hash": "<hash>"})
+    _golden("two_disk.py", text)
