@@ -15,3 +15,8 @@ particles:                       # section 4 step 1: Rmin 0.2 mm, Rmax/Rmin 2
 options:
   mu: 1.7                        # step 4: the paper keeps mu = 1.7
   tables: paper                  # paper | yade | a folder of CSV tables
+  profile: fast                  # simulation check: specimen profile (smoke | fast | paper)
+  seed: 1
+  tolerance: 10%                 # sigma_t, fc and E within 10% of the lab values
+  max_iter: 2                    # adjusted sets after the candidates (each ~1-2 min at fast on 2 cores)
+  strength_target: sigma_t       # sigma_cn from sigma_t (eq. 11), as the paper does

@@ -8,7 +8,7 @@ MPa, moduli GPa, radii mm), so ``ucs: 64`` is 64 MPa.  docs/input-schema.md docu
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import yaml
 from pydantic import (
@@ -44,6 +44,20 @@ def _positive(value: float, unit: float, unit_name: str, upper: float) -> float:
             "range", "implausibly large ({v}); plain numbers are in {u}, so write the unit",
             {"v": f"{value / unit:g} {unit_name}", "u": unit_name})
     return value
+
+
+def parse_tolerance(value) -> float:
+    """A relative tolerance: 0.1 or "10%" (a plain number >= 1 is refused: write the % sign)."""
+    text = str(value).strip() if not isinstance(value, bool) else ""
+    try:
+        v = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+    except ValueError:
+        raise PydanticCustomError("type", "must be a fraction such as 0.1 or a percentage such as '10%', "
+                                  "got {v!r}", {"v!r": repr(value)}) from None
+    if not 0 < v < 1:
+        raise PydanticCustomError("range", "must be within (0, 1) as a fraction, or (0%, 100%), got {v}",
+                                  {"v": str(value)})
+    return v
 
 
 class Strict(BaseModel):
@@ -136,6 +150,23 @@ class Options(Strict):
     tables: str = "paper"  # 'paper', 'yade', or a folder (relative to the YAML file)
     profile: str = "fast"  # specimen size profile of the simulation check (engine/scenes.py)
     seed: int = 1
+    # the simulation check's adjust loop (slt_cli/calibrate/verify.py)
+    tolerance: float = 0.10  # |sim - lab|/lab allowed for sigma_t, fc and E (a fraction, or "10%")
+    max_iter: int = 3  # adjusted sets simulated at most after the candidates
+    adjust_kk: bool = False  # also correct kk from the simulated nu (eq. 19)
+    strength_target: Literal["sigma_t", "fc", "both"] = "sigma_t"  # what sets sigma_cn (paper: sigma_t)
+
+    @field_validator("tolerance", mode="before")
+    @classmethod
+    def _tolerance(cls, v):
+        return parse_tolerance(v)
+
+    @field_validator("max_iter")
+    @classmethod
+    def _max_iter(cls, v):
+        if v < 0:
+            raise PydanticCustomError("range", "must be >= 0, got {v}", {"v": v})
+        return v
 
     @field_validator("mu")
     @classmethod

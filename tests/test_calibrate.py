@@ -111,11 +111,13 @@ def test_human_output_shows_units_and_paper_numbers():
     assert res.stderr == ""
 
 
-def test_without_analytic_flag_a_note_says_verification_is_not_available():
-    res = run("calibrate", SANDSTONE, "--json")
-    assert res.exit_code == 0
-    assert "simulation verification is not available yet" in res.stderr
-    assert json.loads(res.stdout)["kk"] == pytest.approx(2.172, abs=0.002)
+def test_without_analytic_flag_the_default_mode_needs_yade(tmp_path, monkeypatch):
+    # The default mode simulates (tests/test_calibrate_verify.py); without YADE it is one line, exit 3.
+    monkeypatch.setenv("SLT_YADE_PYTHON", str(tmp_path / "no-such-python"))
+    res = run("calibrate", SANDSTONE, "--json", "--out", str(tmp_path / "out"))
+    assert res.exit_code == 3, res.output
+    assert res.stderr.startswith("slt: error: interpreter") and res.stderr.count("\n") == 1
+    assert res.stdout == "" and not (tmp_path / "out/runs").exists()
 
 
 def test_calibrate_api_takes_a_verify_step():

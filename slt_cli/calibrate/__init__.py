@@ -1,8 +1,9 @@
-"""Calibration: the analytic steps of section 4 (``analytic.calibrate_analytic``) and, later, a simulation check.
+"""Calibration: the analytic steps of section 4 (``analytic.calibrate_analytic``) and the simulation check.
 
 ``calibrate(inp, tables, verify=None)`` is the one entry point the CLI uses.  The analytic result is the
-starting point; a ``verify`` callable (the simulate-and-adjust loop, to be added) takes the input and the
-analytic result and returns its own result, so the command need not change when it arrives.
+starting point; a ``verify`` callable takes the input and the analytic result and returns its own result:
+``verify.verify`` simulates the candidate sets and adjusts them by the rule of ``adjust.py`` (the command's
+default mode); ``markdown.py`` and ``figure.py`` write its report.
 """
 
 from __future__ import annotations

@@ -111,3 +111,51 @@ def compare(inp: CalibrationInput, result: AnalyticResult) -> dict:
             "of table 4's 0.817 (docs/paper-errata.md).")
     return {"rows": rows, "with_paper_coefficients": with_paper_coefs, "implied_fc": implied_fc,
             "paper_coefficients": dict(STEP5_COEFFICIENTS, h_U=STEP2_H_U), "notes": notes}
+
+
+# --- the verified mode: table 14's simulated rows beside ours ----------------------------------
+
+def _triaxial_rows(row: dict) -> list[tuple[float, float, float | None]]:
+    out = []
+    for q, cell in row.items():
+        if q.startswith("triaxial_peak_confining_") and q.endswith("MPa"):
+            c = float(q[len("triaxial_peak_confining_"):-3]) * 1e6
+            err = cell["error_pct"]
+            out.append((c, cell["value"], None if err is None else err / 100.0))
+    return sorted(out)
+
+
+def table14_sets() -> dict:
+    """The paper's sets 1-3: micro-parameters, simulated values, errors (fractions), triaxial (SI)."""
+    t = table14()
+    out = {}
+    for name in ("set1", "set2", "set3"):
+        r = t[name]
+        out[name] = {
+            "micro": {k: r[k]["value"] for k in ("rmin", "ratio", "sigma_cn", "tau_cs", "kk", "E_c", "mu")},
+            "simulated": {"sigma_t": r["sigma_t"]["value"], "fc": r["ucs"]["value"], "E": r["E"]["value"],
+                          "nu": r["nu"]["value"]},
+            "errors": {q: r[col]["error_pct"] / 100.0 for q, col in
+                       (("sigma_t", "sigma_t"), ("fc", "ucs"), ("E", "E"), ("nu", "nu"))},
+            "triaxial": _triaxial_rows(r),
+        }
+    return out
+
+
+def verified_comparison(doc: dict) -> dict:
+    """The paper's table 14 and notes comparing our verified calibration (report object) with it."""
+    sets = table14_sets()
+    notes = []
+    fin = doc.get("final")
+    if fin:
+        m, p3 = fin["micro"], sets["set3"]["micro"]
+        notes.append(
+            f"Our final set {fin['set']}: sigma_cn {m['sigma_cn'] / 1e6:.2f} MPa, tau_cs {m['tau_cs'] / 1e6:.2f} MPa, "
+            f"E_c {m['E_c'] / 1e9:.3f} GPa; the paper's set 3 (judgement): 45 / 90 MPa, 14.165 GPa "
+            f"({(m['sigma_cn'] / p3['sigma_cn'] - 1) * 100:+.1f}%, {(m['tau_cs'] / p3['tau_cs'] - 1) * 100:+.1f}%, "
+            f"{(m['E_c'] / p3['E_c'] - 1) * 100:+.1f}%).")
+    notes.append("The paper's rule applied to its own set 1 or set 2 results gives sigma_cn = 34.896 x 5.99/4.77 "
+                 "= 43.8 MPa or 51.235 x 5.99/6.96 = 44.1 MPa, tau_cs = 2 sigma_cn: within 3% of its set 3.")
+    notes.append("The paper's values are PFC2D results (50 mm specimens); ours are YADE disks at the profile "
+                 "shown above, so the model's constants (e.g. K_B) need not be the same.")
+    return {"table14": sets, "notes": notes}
