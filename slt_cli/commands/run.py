@@ -1,0 +1,125 @@
+"""``slt run TEST``: one simulated lab test on YADE, its macro properties printed.
+
+    slt run ucs --profile smoke --json
+    slt run shear --normal-stress 5MPa --sigma-cn 20MPa --tau-cs 50MPa
+    slt run biaxial --confining 6MPa --profile fast
+
+Micro-parameters accept units (``0.2mm``, ``20MPa``, ``10GPa``); a plain number is in the unit the
+option's help names.  Results go to ``--out DIR`` (default ``./slt-out``): a finished run is
+reused, never recomputed.  A failed run prints one line with its reason and exits 4.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import click
+
+from ..engine import scenes
+from ..errors import RunError
+
+# option -> (spec micro key, dimension, default unit of a plain number, help)
+MICRO_OPTIONS = {
+    "rmin": ("rmin", "length", "mm", "minimum disk radius Rmin (plain number: mm)"),
+    "ratio": ("ratio", "dimensionless", None, "Rmax/Rmin"),
+    "sigma_cn": ("sigma_cn", "pressure", "MPa", "contact bond normal strength (plain number: MPa)"),
+    "tau_cs": ("tau_cs", "pressure", "MPa", "contact bond shear strength (plain number: MPa)"),
+    "kk": ("kk", "dimensionless", None, "stiffness ratio kn/ks"),
+    "ec": ("E_c", "pressure", "GPa", "contact modulus E_c (plain number: GPa)"),
+    "mu": ("mu", "dimensionless", None, "particle friction coefficient"),
+    "porosity": ("porosity", "dimensionless", None, "2D porosity of the packing"),
+    "density": ("density", "dimensionless", None, "disk density, kg/m3"),
+    "damping": ("damping", "dimensionless", None, "local damping (0.7 as in PFC)"),
+}
+LOADING_OPTIONS = {
+    "confining": ("confining", "pressure", "MPa", "biaxial confining stress (plain number: MPa)"),
+    "normal_stress": ("normal_stress", "pressure", "MPa", "direct shear normal stress (plain number: MPa)"),
+}
+
+
+def _parse(value, dimension, default_unit, field):
+    try:
+        from ..units import parse_quantity
+    except ImportError:  # pragma: no cover - units.py ships with slt
+        return float(value)
+    return parse_quantity(value, dimension, field, default_unit)
+
+
+def _options(fn):
+    for name, (_, _, _, help_) in reversed(list({**MICRO_OPTIONS, **LOADING_OPTIONS}.items())):
+        fn = click.option("--" + name.replace("_", "-"), name, default=None, metavar="Q", help=help_)(fn)
+    return fn
+
+
+def build_spec(test, profile, seed, values: dict, elastic_only=False, numerics=None) -> dict:
+    """The run's spec from CLI values (strings with units or None)."""
+    micro, loading = {}, {}
+    for table, target in ((MICRO_OPTIONS, micro), (LOADING_OPTIONS, loading)):
+        for name, (key, dim, unit, _) in table.items():
+            if values.get(name) is not None:
+                target[key] = _parse(values[name], dim, unit, "--" + name.replace("_", "-"))
+    if elastic_only:
+        loading["elastic_only"] = 1.0
+    return scenes.test_spec(test, micro=micro, loading=loading, profile=profile, seed=seed,
+                            numerics=numerics)
+
+
+def execute(spec, out, timeout):
+    """Run one spec; the seam tests and callers swap (runner.run_one)."""
+    from ..engine import runner
+
+    return runner.run_one(spec, out, timeout=timeout)
+
+
+def human(props: dict) -> str:
+    from ..units import fmt_gpa, fmt_mpa
+
+    kind = props["kind"]
+    parts = []
+    if kind in ("tension", "brazilian"):
+        parts.append(f"sigma_t {fmt_mpa(props['sigma_t'])}")
+    elif kind == "ucs":
+        parts.append(f"fc {fmt_mpa(props['fc'])}")
+        parts.append(f"E {fmt_gpa(props['E'])}" if math.isfinite(props["E"]) else "E n/a")
+        parts.append(f"nu {props['nu']:.3f}" if math.isfinite(props["nu"]) else "nu n/a")
+    elif kind == "shear":
+        parts.append(f"tau_peak {fmt_mpa(props['tau_peak'])} at sigma_n {fmt_mpa(props['normal_stress'])}")
+    elif kind == "biaxial":
+        parts.append(f"peak deviator {fmt_mpa(props['peak_deviator'])}, sigma1 {fmt_mpa(props['sigma1_peak'])} "
+                     f"at sigma3 {fmt_mpa(props['confining'])}")
+    head = (f"{kind}: " + ", ".join(parts) + f"  ({props['n_disks']} disks, coordination "
+            f"{props['coordination']:.2f}, {props['steps']} steps, {props['wall_time']:.1f} s)")
+    return head + f"\nresult: {props['path']}"
+
+
+@click.command("run")
+@click.argument("test", type=click.Choice(scenes.TESTS))
+@_options
+@click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage)")
+@click.option("--profile", type=click.Choice(scenes.PROFILES), default="fast", show_default=True,
+              help="specimen size: smoke (seconds), fast, paper (the paper's sizes)")
+@click.option("--seed", type=int, default=1, show_default=True, help="packing seed")
+@click.option("--out", "out", type=click.Path(file_okay=False), default="slt-out", show_default=True,
+              help="output folder (runs and packings are reused)")
+@click.option("--timeout", type=float, default=None, help="seconds before the run is killed")
+@click.option("--json", "as_json", is_flag=True, help="print the macro properties (SI) as JSON")
+def run(test, elastic_only, profile, seed, out, timeout, as_json, **values):
+    """Run one simulated lab test TEST and print its macro properties."""
+    from ..engine.parse import macro_properties
+
+    spec = build_spec(test, profile, seed, values, elastic_only=elastic_only)
+    result = execute(spec, out, timeout)
+    if result.status != "ok":
+        raise RunError(f"run {result.key} ({test}, profile {profile}) {result.status}: {result.reason}"
+                       f" (log: {result.log})")
+    props = macro_properties(result.path)
+    if props["status"] != "ok":
+        raise RunError(f"run {result.key} ({test}) failed: {props['reason']}")
+    props["key"] = result.key
+    props["cached"] = bool(result.cached)
+    if as_json:
+        clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in props.items()}
+        click.echo(json.dumps(clean, sort_keys=True, default=str))
+    else:
+        click.echo(human(props))

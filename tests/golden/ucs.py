@@ -1,0 +1,377 @@
+# slt-spec: {"kind":"ucs","loading":{"aspect":1.0,"confining":0.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.0055179999999999995,"grip":0.000668,"height":0.01,"locked_stress":100000.0,"sample_time":6.294664407257944e-06,"strain_limit":0.033108,"strain_rate":8.766154385669193,"strength_est":31000000.0,"transit_time":6.294664407257944e-06,"transits_to_peak":100.0,"velocity":0.08766154385669193,"wave_speed":1588.6470434340692,"width":0.01},"seed":1}
+# slt-output: /slt-out/runs/fedcba9876543210/result.h5
+# slt-run-key: fedcba9876543210
+# Rendered by slt from yade_templates/ucs.py.j2; rerun by hand with
+#   OMP_NUM_THREADS=1 PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py /usr/bin/python3.11 script.py
+# Self-contained: imports only yade, numpy, h5py and the standard library.
+import json
+import math
+import os
+import sys
+import time
+
+import h5py
+import numpy as np
+
+SPEC = json.loads(r'''{"kind":"ucs","loading":{"aspect":1.0,"confining":0.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.0055179999999999995,"grip":0.000668,"height":0.01,"locked_stress":100000.0,"sample_time":6.294664407257944e-06,"strain_limit":0.033108,"strain_rate":8.766154385669193,"strength_est":31000000.0,"transit_time":6.294664407257944e-06,"transits_to_peak":100.0,"velocity":0.08766154385669193,"wave_speed":1588.6470434340692,"width":0.01},"seed":1}''')
+OUTPUT = "/slt-out/runs/fedcba9876543210/result.h5"
+PACKING = "/slt-out/packings/0123456789abcdef/packing.h5"
+PACKING_KEY = "0123456789abcdef"
+RUN_KEY = "fedcba9876543210"
+TEMPLATE_HASH = "golden"
+KIND = "ucs"
+SEED = 1
+THICKNESS = 1.0          # m (2D model of unit thickness)
+DAMPING = 0.7              # Cundall local damping (PFC's usual 0.7)
+DT_SAFETY = 0.7          # dt = DT_SAFETY * critical dt from the real contact stiffnesses
+POST_PEAK = 0.7          # stop once the stress fell to this fraction of its peak
+STRAIN_RATE = 8.766154385669193      # 1/s, from the quasi-static criterion (slt_cli/engine/scenes.py)
+VELOCITY = 0.08766154385669193            # m/s, platen speed = STRAIN_RATE * loaded length
+EPS_PEAK_EST = 0.0055179999999999995    # rough peak strain, only for sampling and limits
+E_EST = 5617977528.089889                  # Pa, rough Young's modulus (table 9's K_E), for servo gains
+STIFFNESS_EST = 5617977528.089889 * THICKNESS  # N/m, a square specimen's stiffness seen by one platen
+STRENGTH_EST = 31000000.0    # rough peak stress (Pa), only for the stop rule's noise floor
+STRAIN_LIMIT = 0.033108    # stop here whatever happens
+SAMPLE_TIME = 6.294664407257944e-06      # s of simulated time between rows of /series
+TRANSIT_TIME = 6.294664407257944e-06    # s, estimated P-wave transit time along the loaded length
+WAVE_SPEED = 1588.6470434340692        # m/s, estimated P-wave speed; a disk faster than half of it = divergence
+ELASTIC_ONLY = False
+KE_LIMIT = None                      # set once the disks' mass is known (see ke_limit)
+T0 = time.time()
+
+SERIES_NAMES = ["time", "steps", "axial_strain", "axial_stress", "lateral_strain", "lateral_stress",
+                "broken_normal", "broken_shear", "unbalanced", "kinetic"]
+
+
+class Diverged(RuntimeError):
+    """The integration blew up: the reason goes to the HDF5 file, status failed."""
+
+
+class Series:
+    """Rows of the time series; every row has every column (NaN where a test has no value)."""
+
+    def __init__(self, names):
+        self.names = list(names)
+        self.rows = {n: [] for n in self.names}
+
+    def add(self, **values):
+        for n in self.names:
+            self.rows[n].append(float(values.get(n, float("nan"))))
+
+    def __len__(self):
+        return len(self.rows[self.names[0]])
+
+    def last(self, name):
+        return self.rows[name][-1] if self.rows[name] else float("nan")
+
+
+def yade_version():
+    try:
+        import yade.config
+        return str(yade.config.version)
+    except Exception:
+        return "unknown"
+
+
+def write_result(status, reason, series, specimen, steps, dt, extra=None):
+    """Write OUTPUT.tmp and rename it: a reader never sees a half-written file."""
+    tmp = OUTPUT + ".tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(OUTPUT)), exist_ok=True)
+    with h5py.File(tmp, "w") as f:
+        f.attrs["status"] = status
+        f.attrs["reason"] = reason
+        f.attrs["kind"] = KIND
+        f.attrs["spec"] = json.dumps(SPEC, sort_keys=True, separators=(",", ":"))
+        f.attrs["run_key"] = RUN_KEY
+        f.attrs["seed"] = SEED
+        f.attrs["yade_version"] = yade_version()
+        f.attrs["template_hash"] = TEMPLATE_HASH
+        f.attrs["steps"] = int(steps)
+        f.attrs["dt"] = float(dt)
+        f.attrs["wall_time"] = time.time() - T0
+        for k, v in (extra or {}).items():
+            f.attrs[k] = v
+        g = f.create_group("series")
+        for n in series.names:
+            g.create_dataset(n, data=np.asarray(series.rows[n], dtype="f8"))
+        s = f.create_group("specimen")
+        for k, v in specimen.items():
+            s.attrs[k] = v
+    os.replace(tmp, OUTPUT)
+
+
+class PeakStop:
+    """Post-peak and strain-limit stop rule on one stress-strain pair.
+
+    The peak counts only once the stress reached a few percent of the estimated strength, so
+    numerical noise at the start cannot look like a post-peak drop.
+    """
+
+    def __init__(self, post_peak, strain_limit, floor):
+        self.post_peak = post_peak
+        self.strain_limit = strain_limit
+        self.floor = floor
+        self.peak = 0.0
+
+    def __call__(self, stress, strain):
+        if not (math.isfinite(stress) and math.isfinite(strain)):
+            raise Diverged("stress or strain is not finite (%r, %r)" % (stress, strain))
+        self.peak = max(self.peak, stress)
+        if self.peak > self.floor and stress < self.post_peak * self.peak:
+            return "post-peak"
+        if strain > self.strain_limit:
+            return "strain-limit"
+        return None
+
+
+def check_divergence(ids, box):
+    """Raise Diverged with the CBM include's reason (NaN, disks gone, runaway kinetic energy)."""
+    why = divergence_reason(*box, ke_limit=KE_LIMIT)
+    if why:
+        raise Diverged("diverged: " + why + " (time step too large or loading too fast?)")
+
+
+MICRO = SPEC["micro"]
+BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
+LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
+
+
+RELAX = {"gap": 0.0}
+
+
+def remove_overlaps(packing):
+    """Shrink each disk by half its largest genesis overlap so that bonded pairs start touching.
+
+    Why: a bond made on an overlap d0 keeps zero force there through unp, but once it breaks and the
+    disks part, the contact is deleted; when they meet again YADE makes a fresh contact with unp = 0
+    and the whole overlap pushes, releasing 1/2 kn d0^2 per contact.  With genesis overlaps of ~2% of R
+    this fed shear-failure cascades (tau_cs/sigma_cn = 0.25: 700 bonds broke at once, a 26 MPa impact
+    spike) and kinetic-energy runaways (mu = 10).  The radii change by the overlap (~1% of R; the
+    specimen attributes record it and the porosity is recomputed); the pairs that overlapped are
+    then bonded across their new (tiny) gaps, stress-free.
+    """
+    x, y, r = packing["x"], packing["y"], np.array(packing["r"], dtype=float)
+    n = len(r)
+    worst = np.zeros(n)
+    pairs = []
+    chunk = max(1, int(2e6 // max(n, 1)))
+    for a in range(0, n, chunk):
+        b = min(n, a + chunk)
+        d = np.hypot(x[a:b, None] - x[None, :], y[a:b, None] - y[None, :])
+        ov = r[a:b, None] + r[None, :] - d
+        idx = np.arange(a, b)
+        ov[idx - a, idx] = -np.inf
+        worst[a:b] = np.maximum(ov.max(axis=1), 0.0)
+        i, j = np.nonzero(ov > 0)
+        keep = (i + a) < j
+        pairs.append((i[keep] + a, j[keep]))
+    new_r = r - 0.5 * worst
+    gap = 0.0
+    for i, j in pairs:
+        if len(i):
+            g = np.hypot(x[i] - x[j], y[i] - y[j]) - new_r[i] - new_r[j]
+            gap = max(gap, float(np.max(g / (new_r[i] + new_r[j]))))
+    RELAX["gap"] = gap * 1.001 + 1e-9
+    out = dict(packing, r=new_r)
+    area = float(packing.get("width", 0)) * float(packing.get("height", 0))
+    if area > 0:
+        out["porosity"] = 1.0 - float(np.sum(math.pi * new_r ** 2)) / area
+    RELAX.update(shrink_mean=float(np.mean(0.5 * worst / r)), shrink_max=float(np.max(0.5 * worst / r)),
+                 porosity_packing=float(packing.get("porosity", float("nan"))))
+    return out
+
+
+def make_disks(packing):
+    """The packing's disks with the CBM material; walls come next, then bond_and_time_step."""
+    return add_disks(packing["x"], packing["y"], packing["r"], MICRO["density"], E_c=MICRO["E_c"],
+                     kk=MICRO["kk"], mu=MICRO["mu"])
+
+
+def wall(position, axis, sense, mu_wall=0.0):
+    return add_wall(position, axis, sense=sense, mu_wall=mu_wall, E_c=MICRO["E_c"], kk=MICRO["kk"])
+
+
+def bond_and_time_step(ids, specimen, width, height, packing):
+    """Bond, set dt from the real stiffnesses, fill the specimen attributes; returns n_bonds."""
+    global KE_LIMIT
+    O.dt = 1e-9  # bond_contacts takes one vanishing step; the real dt comes next
+    kn_lock = lock_kn(packing, LOCKED_STRESS) if "E_gen" in packing and "stress" in packing else None
+    n_bonds = bond_contacts(MICRO["E_c"], MICRO["kk"], MICRO["sigma_cn"], MICRO["tau_cs"], MICRO["mu"],
+                            gap=max(BOND_GAP, RELAX["gap"]), kn_lock=kn_lock)
+    O.dt = critical_dt(DT_SAFETY)
+    KE_LIMIT = ke_limit(ids)
+    z = coordination(ids)
+    specimen.update(n_disks=len(ids), n_bonds=n_bonds, coordination=float(z["all"]),
+                    coordination_no_rattlers=float(z["no_rattlers"]), n_rattlers=int(z["n_rattlers"]),
+                    porosity=float(packing.get("porosity", float("nan"))), width=float(width),
+                    height=float(height))
+    specimen.update(bond_gap=max(BOND_GAP, RELAX["gap"]), radius_shrink_mean=RELAX.get("shrink_mean", 0.0),
+                    radius_shrink_max=RELAX.get("shrink_max", 0.0),
+                    porosity_packing=RELAX.get("porosity_packing", float("nan")))
+    return n_bonds
+
+
+DT = {"min": None, "updates": 0}
+
+
+def refresh_dt():
+    """Contacts made during loading stiffen a disk (a small disk may go from 3 to 6 contacts): the
+    critical step shrinks with them, so dt follows it down (never up) at every sample."""
+    dt = critical_dt(DT_SAFETY)
+    if dt < O.dt:
+        O.dt = dt
+        DT["updates"] += 1
+    DT["min"] = O.dt if DT["min"] is None else min(DT["min"], O.dt)
+
+
+def ke_limit(ids):
+    """Kinetic energy of every disk moving at 5% of the P-wave speed: far above any quasi-static state."""
+    mass = sum(O.bodies[i].state.mass for i in ids)
+    return 0.5 * mass * (0.05 * WAVE_SPEED) ** 2
+
+
+def positions(ids):
+    """(n, 2) array of disk centres."""
+    return np.array([tuple(O.bodies[i].state.pos)[:2] for i in ids], dtype="f8")
+
+
+def bulk_strain(p0, p):
+    """Homogeneous strain of all disks (least squares on u = grad_u . x0 + c).
+
+    Returns (eps_xx, eps_yy), extension positive; it excludes the disk-platen compliance
+    that the platen strain contains, so Poisson's ratio comes from the same measure both ways.
+    """
+    a = np.column_stack([p0[:, 0], p0[:, 1], np.ones(len(p0))])
+    u = p - p0
+    coef, _, _, _ = np.linalg.lstsq(a, u, rcond=None)
+    return float(coef[0, 0]), float(coef[1, 1])
+
+
+class Servo:
+    """PI velocity servo of a rigid wall on a target force.
+
+    v = Kp e + Ki int(e) dt, e = F - F_target; Kp = 1 / (K * SERVO_TRANSITS * T_w) with K the
+    specimen's estimated stiffness seen by the wall (a force error decays over about a wave transit,
+    faster rings); the integral term (time constant SERVO_INTEGRAL transits) follows the steady
+    wall speed that dilation asks for without a lasting force error (a P servo lagged by ~sigma_peak/25
+    at the peak of a biaxial test).  |v| is capped at vmax.
+    """
+
+    def __init__(self, target, stiffness, vmax):
+        self.target = target
+        self.kp = 1.0 / (stiffness * SERVO_TRANSITS * TRANSIT_TIME)
+        self.ki = self.kp / (SERVO_INTEGRAL * TRANSIT_TIME)
+        self.vmax = vmax
+        self.integral = 0.0
+        self.last_time = None
+
+    def velocity(self, force):
+        e = force - self.target
+        t = O.time
+        if self.last_time is not None:
+            self.integral += e * (t - self.last_time)
+            # anti-windup: the integral alone never asks for more than vmax
+            lim = self.vmax / self.ki
+            self.integral = max(-lim, min(lim, self.integral))
+        self.last_time = t
+        v = self.kp * e + self.ki * self.integral
+        return max(-self.vmax, min(self.vmax, v))
+
+    def error(self, force):
+        return abs(force - self.target) / max(abs(self.target), 1e-12)
+
+
+SERVO_TRANSITS = 1.0
+SERVO_INTEGRAL = 4.0
+
+
+def control_every(dt):
+    """Steps between servo updates: a tenth of a wave transit."""
+    return max(1, int(round(0.1 * TRANSIT_TIME / dt)))
+
+
+def advance(n):
+    """n steps, synchronously: O.run(n, True) polls and costs ~40 ms per call, O.step() does not."""
+    step = O.step
+    for _ in range(n):
+        step()
+
+
+def sample_every(dt):
+    """Steps between rows of /series (at least 1, at most ~SAMPLE_TIME of simulated time)."""
+    return max(1, int(round(SAMPLE_TIME / dt)))
+
+
+def finish(run, series, specimen):
+    """Run ``run()``; whatever happens, write the result file (status ok or failed + reason).
+
+    ``series`` and ``specimen`` are filled by ``run`` as it goes, so a failed run keeps its rows.
+    ``run`` returns a dict of extra root attributes (e.g. stop_reason).
+    """
+    extra = {}
+    status, reason = "ok", ""
+    try:
+        extra = run() or {}
+    except Diverged as err:
+        status, reason = "failed", str(err)
+    except Exception as err:  # a bug or a YADE error: record it, the runner reports it
+        import traceback
+        traceback.print_exc()
+        status, reason = "failed", "error: %s: %s" % (type(err).__name__, err)
+    try:
+        steps, dt = O.iter, O.dt
+    except Exception:
+        steps, dt = 0, float("nan")
+    if DT["min"] is not None:
+        extra = dict(extra, dt_min=DT["min"], dt_updates=DT["updates"])
+    write_result(status, reason, series, specimen, steps, dt, extra)
+    print("slt: %s %s%s (%d steps, %.1f s)" % (KIND, status, (": " + reason) if reason else "", steps,
+                                              time.time() - T0))
+    return status
+# <_cbm.py.j2 included here>
+
+# ---- uniaxial compression: two frictionless platens, free sides ----
+SERIES = Series(SERIES_NAMES + ["axial_strain_bulk"])
+SPECIMEN = {"packing_key": PACKING_KEY}
+
+
+def run():
+    pk = remove_overlaps(load_packing(PACKING))
+    x, y, r = pk["x"], pk["y"], pk["r"]
+    ids = make_disks(pk)
+    x_lo, x_hi = float(np.min(x - r)), float(np.max(x + r))
+    y_lo, y_hi = float(np.min(y - r)), float(np.max(y + r))
+    width, height0 = x_hi - x_lo, y_hi - y_lo
+    bottom = wall((0, y_lo, 0), 1, 1)
+    top = wall((0, y_hi, 0), 1, -1)
+    O.engines = cbm_engines(DAMPING)
+    n_bonds = bond_and_time_step(ids, SPECIMEN, width, height0, pk)
+    area = width * THICKNESS
+    # both platens move (half the speed each) so the specimen's centre stays put
+    O.bodies[top].state.vel = Vector3(0, -0.5 * VELOCITY, 0)
+    O.bodies[bottom].state.vel = Vector3(0, 0.5 * VELOCITY, 0)
+    p0 = positions(ids)
+    every = sample_every(O.dt)
+    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
+    damage_stop = max(3, int(0.002 * n_bonds))  # elastic-only: first damage ends the elastic range
+    while True:
+        advance(every)
+        fix_new_contacts()
+        refresh_dt()
+        h = O.bodies[top].state.pos[1] - O.bodies[bottom].state.pos[1]
+        strain = (height0 - h) / height0
+        stress = 0.5 * (O.forces.f(top)[1] - O.forces.f(bottom)[1]) / area
+        exx, eyy = bulk_strain(p0, positions(ids))
+        intact, bn, bs = bond_state()
+        SERIES.add(time=O.time, steps=O.iter, axial_strain=strain, axial_stress=stress,
+                   lateral_strain=-exx, lateral_stress=0.0, broken_normal=bn, broken_shear=bs,
+                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), axial_strain_bulk=-eyy)
+        check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
+        why = stop(stress, strain)
+        if ELASTIC_ONLY and why is None and bn + bs >= damage_stop:
+            why = "elastic-range-measured"
+        if why:
+            return {"stop_reason": why}
+
+
+finish(run, SERIES, SPECIMEN)

@@ -1,0 +1,118 @@
+"""macro_properties on canned result files written here with h5py (known peaks, known E and nu)."""
+
+import json
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from slt_cli.engine.parse import elastic_window, macro_properties, mohr_coulomb, mohr_coulomb_principal
+from slt_cli.errors import InputError, ParseError
+
+
+def write(path, kind, series, status="ok", reason="", loading=None, specimen=None, **attrs):
+    spec = {"kind": kind, "loading": loading or {}}
+    with h5py.File(path, "w") as f:
+        f.attrs.update(status=status, reason=reason, kind=kind, spec=json.dumps(spec), steps=1234,
+                       wall_time=5.0, run_key="k", seed=1, dt=1e-8, yade_version="2023.02a",
+                       template_hash="h", **attrs)
+        g = f.create_group("series")
+        for k, v in series.items():
+            g.create_dataset(k, data=np.asarray(v, dtype="f8"))
+        s = f.create_group("specimen")
+        s.attrs.update(dict(n_disks=400, n_bonds=900, coordination=4.5, **(specimen or {})))
+    return path
+
+
+def ucs_curve(E=5e9, nu=0.2, fc=30e6, n=200):
+    # linear to 80% of fc, then a parabolic cap to the peak, then a drop
+    eps = np.linspace(0, 1.6 * fc / E, n)
+    sig = np.where(eps < 0.8 * fc / E, E * eps, 0.0)
+    e0 = 0.8 * fc / E
+    cap = 0.8 * fc + 0.2 * fc * (1 - ((eps - 1.2 * fc / E) / (0.4 * fc / E)) ** 2)
+    sig = np.where(eps >= e0, cap, sig)
+    bulk = 0.9 * eps  # the bulk strain is smaller than the platen strain (contact compliance)
+    lat = -nu * bulk
+    return eps, sig, bulk, lat
+
+
+def test_ucs_peak_E_nu(tmp_path):
+    eps, sig, bulk, lat = ucs_curve()
+    p = write(tmp_path / "r.h5", "ucs", {"axial_strain": eps, "axial_stress": sig, "lateral_strain": lat,
+                                          "axial_strain_bulk": bulk})
+    m = macro_properties(p)
+    assert m["status"] == "ok" and m["kind"] == "ucs"
+    assert m["fc"] == pytest.approx(30e6, rel=2e-3)
+    assert m["E"] == pytest.approx(5e9, rel=1e-6)          # secant 20-50% on the platen strain
+    assert m["E_bulk"] == pytest.approx(5e9 / 0.9, rel=1e-6)
+    assert m["nu"] == pytest.approx(0.2, rel=1e-6)
+    assert m["coordination"] == 4.5 and m["n_disks"] == 400 and m["steps"] == 1234
+
+
+def test_ucs_window_ignores_post_peak(tmp_path):
+    # post-peak drop passing through 20-50% of the peak again must not enter the E window
+    eps = np.array([0, 1, 2, 3, 4, 5, 6, 7.0]) * 1e-3
+    sig = np.array([0, 10, 20, 30, 40, 25, 10, 5.0]) * 1e6
+    w = elastic_window(sig, eps)
+    assert w["E"] == pytest.approx(1e10)
+
+
+def test_tension_and_brazilian(tmp_path):
+    s = np.array([0, 2e6, 4e6, 5.5e6, 3e6])
+    m = macro_properties(write(tmp_path / "t.h5", "tension", {"axial_stress": s}))
+    assert m["sigma_t"] == 5.5e6
+    F = np.array([0, 1e4, 3e4, 7e4, 2e4])
+    m = macro_properties(write(tmp_path / "b.h5", "brazilian", {"force": F, "axial_stress": F},
+                               specimen={"diameter": 0.05}))
+    assert m["sigma_t"] == pytest.approx(2 * 7e4 / (math.pi * 0.05))
+    assert m["force_peak"] == 7e4
+
+
+def test_shear_and_biaxial(tmp_path):
+    tau = np.array([0, 5e6, 9e6, 8e6])
+    sig = np.array([2e6, 2.01e6, 1.98e6, 2e6])
+    m = macro_properties(write(tmp_path / "s.h5", "shear", {"shear_stress": tau, "normal_stress": sig},
+                               loading={"normal_stress": 2e6}))
+    assert m["tau_peak"] == 9e6 and m["normal_stress"] == 2e6 and m["normal_stress_at_peak"] == 1.98e6
+    s1 = np.array([1e6, 30e6, 71e6, 60e6])
+    m = macro_properties(write(tmp_path / "x.h5", "biaxial", {"axial_stress": s1, "lateral_stress": [1e6] * 4},
+                               loading={"confining": 1e6}))
+    assert m["peak_deviator"] == 70e6 and m["sigma1_peak"] == 71e6 and m["confining"] == 1e6
+
+
+def test_failed_run_gives_status_and_reason(tmp_path):
+    p = write(tmp_path / "f.h5", "ucs", {"axial_stress": [0.0]}, status="failed",
+              reason="diverged: NaN position of disk 3 at step 10")
+    m = macro_properties(p)
+    assert m["status"] == "failed" and "NaN position" in m["reason"]
+    assert "fc" not in m
+
+
+def test_missing_and_corrupt_files_name_the_file(tmp_path):
+    with pytest.raises(ParseError, match="nothere.h5"):
+        macro_properties(tmp_path / "nothere.h5")
+    bad = tmp_path / "bad.h5"
+    bad.write_bytes(b"not an hdf5 file at all")
+    with pytest.raises(ParseError, match="bad.h5"):
+        macro_properties(bad)
+    p = write(tmp_path / "noseries.h5", "ucs", {"axial_stress": [1.0, 2.0]})
+    with pytest.raises(ParseError, match="axial_strain"):
+        macro_properties(p)
+
+
+def test_mohr_coulomb_recovers_c_phi():
+    c, phi = 8e6, math.radians(35)
+    s = np.array([0, 2e6, 5e6, 10e6])
+    c_fit, phi_fit = mohr_coulomb(s, c + s * math.tan(phi))
+    assert c_fit == pytest.approx(c) and phi_fit == pytest.approx(phi)
+    with pytest.raises(InputError):
+        mohr_coulomb([1e6, 1e6], [2e6, 3e6])
+
+
+def test_mohr_coulomb_principal_recovers_c_phi():
+    c, phi = 10e6, math.radians(30)
+    k = math.tan(math.pi / 4 + phi / 2)
+    s3 = np.array([0.0, 1e6, 6e6])
+    c_fit, phi_fit = mohr_coulomb_principal(s3, 2 * c * k + s3 * k * k)
+    assert c_fit == pytest.approx(c) and phi_fit == pytest.approx(phi)
