@@ -9,7 +9,7 @@ APT_STAMP := $(VENV)/.apt-ok
 PIP_STAMP := $(VENV)/.pip-ok
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup yade test calibrate bench clean
+.PHONY: setup test test-slow calibrate bench clean
 
 setup: $(APT_STAMP) $(PIP_STAMP)
 
@@ -30,8 +30,12 @@ $(PIP_STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	@touch $@
 
+# The fast-profile checks (paper cross-check, loading-rate halving) take minutes each: test-slow runs them.
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -m "not slow"
+
+test-slow: setup
+	$(BIN)/python -m pytest -q -m slow
 
 calibrate: setup
 	$(BIN)/slt calibrate examples/sandstone.yaml

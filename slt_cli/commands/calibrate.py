@@ -15,7 +15,8 @@ from pathlib import Path
 
 import click
 
-PROFILES = ("smoke", "fast", "paper")
+from ..options import PROFILES, json_option, out_option, profile_option, seed_option, timeout_option, workers_option
+
 EXIT_INTERRUPTED = 130
 
 
@@ -42,20 +43,16 @@ def folder_name(name: str) -> str:
 @click.command("calibrate")
 @click.argument("file", metavar="FILE.yaml")
 @click.option("--analytic", is_flag=True, help="Tables and equations only, no simulation.")
-@click.option("--json", "as_json", is_flag=True, help="Print the result (the report object) as JSON, SI units.")
+@json_option("Print the result (the report object) as JSON, SI units.")
 @click.option("--tables", "tables_opt", metavar="paper|yade|DIR", default=None,
               help="Coefficient tables: the paper's, the YADE fits, or a folder (overrides options.tables).")
-@click.option("--profile", type=click.Choice(PROFILES), default=None,
-              help="Specimen profile of the simulations [default: options.profile, else fast].")
-@click.option("--seed", type=click.IntRange(0), default=None, help="Packing seed [default: options.seed, else 1].")
-@click.option("--workers", type=click.IntRange(1), default=2, show_default=True,
-              help="YADE runs at the same time (one thread each).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("slt-out"),
-              show_default=True, help="Output folder of the runs (shared with run-plan: finished runs are reused).")
+@profile_option(None, "Specimen profile of the simulations [default: options.profile, else fast].")
+@seed_option(None, "Packing seed [default: options.seed, else 1].")
+@workers_option
+@out_option("Output folder of the runs (shared with run-plan: finished runs are reused).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Folder for report.md, report.json and ucs_curves.png [default: OUT/calibrate/<name>].")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Seconds per run before it is killed (recorded as timeout, retried on the next call).")
+@timeout_option
 @click.option("--max-iter", type=click.IntRange(0), default=None,
               help="Adjusted sets simulated at most [default: options.max_iter, else 3].")
 @click.option("--tolerance", callback=_tolerance, default=None, metavar="FRACTION|N%",

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from ..options import json_option
+
 
 @click.command("compare")
 @click.argument("left", default="paper", metavar="LEFT")
@@ -13,7 +15,7 @@ import click
 @click.option("--coefficient", "coefficients", multiple=True, metavar="NAME",
               help="Only these coefficients (repeatable), e.g. --coefficient K_D.")
 @click.option("--summary", "summary_only", is_flag=True, help="Only the per-coefficient summary.")
-@click.option("--json", "as_json", is_flag=True, help="Print summary and cells as JSON.")
+@json_option("Print summary and cells as JSON.")
 def compare(left, right, coefficients, summary_only, as_json):
     """Compare table sets LEFT and RIGHT ('paper', 'yade' or folders; default paper vs yade)."""
     from ..errors import InputError

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from ..options import json_option
+
 from ..engine.profile import ENV_VARS, YadeProfile, config_files
 from ..errors import SetupError
 
@@ -38,7 +40,7 @@ def diagnose(profile: YadeProfile | None = None) -> dict:
 
 
 @click.command("doctor")
-@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@json_option("Print the report as JSON.")
 def doctor(as_json):
     """Check the YADE setup: interpreter, PYTHONPATH, versions, threads (exit 3 if unusable)."""
     report = diagnose()

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import click
 
+from ..options import json_option, out_option, profile_option, seed_option
+
 from ..errors import InputError
 
 
@@ -31,16 +33,13 @@ def _frame(plan: str, out_dir: Path, profile: str | None, seed: int):
 
 @click.command("fit")
 @click.argument("spec", metavar="SPEC")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("slt-out"), show_default=True,
-              help="Output folder of run-plan (runs/ and plans/<PLAN>/results.csv).")
+@out_option("Output folder of run-plan (runs/ and plans/<PLAN>/results.csv).")
 @click.option("--to", "to_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Where the fitted tables go (default: tables/yade).")
-@click.option("--profile", type=click.Choice(["smoke", "fast", "paper"]), default=None,
-              help="Profile the plans ran at (default: the one whose runs are there).")
-@click.option("--seed", type=int, default=1, show_default=True, help="Packing seed the plans ran with.")
+@profile_option(None, "Profile the plans ran at (default: the one whose runs are there).")
+@seed_option(help="Packing seed the plans ran with.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
-@click.option("--json", "as_json", is_flag=True, help="Print what was fitted and written as JSON.")
+@json_option("Print what was fitted and written as JSON.")
 def fit(spec, out_dir, to_dir, profile, seed, no_figures, as_json):
     """Fit the paper's coefficients (tables 4-13) to the results of plans SPEC (A, A..I, A,C,F, BR)."""
     from ..paths import YADE_TABLES

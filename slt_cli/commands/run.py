@@ -16,6 +16,8 @@ import math
 
 import click
 
+from ..options import json_option, out_option, profile_option, seed_option, timeout_option
+
 from ..engine import scenes
 from ..errors import RunError
 
@@ -97,19 +99,17 @@ def human(props: dict) -> str:
 @click.argument("test", type=click.Choice(scenes.TESTS))
 @_options
 @click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage)")
-@click.option("--profile", type=click.Choice(scenes.PROFILES), default="fast", show_default=True,
-              help="specimen size: smoke (seconds), fast, paper (the paper's sizes)")
-@click.option("--seed", type=int, default=1, show_default=True, help="packing seed")
-@click.option("--out", "out", type=click.Path(file_okay=False), default="slt-out", show_default=True,
-              help="output folder (runs and packings are reused)")
-@click.option("--timeout", type=float, default=None, help="seconds before the run is killed")
-@click.option("--json", "as_json", is_flag=True, help="print the macro properties (SI) as JSON")
-def run(test, elastic_only, profile, seed, out, timeout, as_json, **values):
+@profile_option()
+@seed_option()
+@out_option()
+@timeout_option
+@json_option("Print the macro properties (SI) and the HDF5 path as JSON.")
+def run(test, elastic_only, profile, seed, out_dir, timeout, as_json, **values):
     """Run one simulated lab test TEST and print its macro properties."""
     from ..engine.parse import macro_properties
 
     spec = build_spec(test, profile, seed, values, elastic_only=elastic_only)
-    result = execute(spec, out, timeout)
+    result = execute(spec, str(out_dir), timeout)
     if result.status != "ok":
         raise RunError(f"run {result.key} ({test}, profile {profile}) {result.status}: {result.reason}"
                        f" (log: {result.log})")

@@ -15,13 +15,14 @@ from pathlib import Path
 
 import click
 
+from ..options import json_option, out_option, profile_option, seed_option, timeout_option, workers_option
+
 from ..engine import runner
 from ..engine.profile import YadeProfile
 from ..errors import RunError, SetupError
 from ..plans import costs
-from ..plans.executor import DEFAULT_WORKERS, execute, make_executor
+from ..plans.executor import execute, make_executor
 
-PROFILES = ("smoke", "fast", "paper")
 EXIT_INTERRUPTED = 130
 
 
@@ -123,19 +124,15 @@ def _raise_keyboard_interrupt(signum, frame):
 
 @click.command("run-plan")
 @click.argument("spec")
-@click.option("--profile", type=click.Choice(PROFILES), default="fast", show_default=True,
-              help="Specimen size and resolution of every run.")
-@click.option("--workers", type=click.IntRange(1), default=DEFAULT_WORKERS, show_default=True,
-              help="YADE runs at the same time (one thread each).")
+@profile_option()
+@workers_option
 @click.option("--dry-run", is_flag=True, help="List the runs, how many are done, and the time left.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Seconds per run before it is killed (recorded as timeout, retried next time).")
+@timeout_option
 @click.option("--retries", type=click.IntRange(0), default=0, show_default=True,
               help="Relaunches of a run that timed out or crashed, within this invocation.")
-@click.option("--seed", type=int, default=1, show_default=True, help="Packing seed of the plans.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("slt-out"), show_default=True, help="Output folder.")
-@click.option("--json", "as_json", is_flag=True, help="Machine-readable output on stdout.")
+@seed_option(help="Packing seed of the plans.")
+@out_option()
+@json_option("Machine-readable output on stdout.")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
 def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_dir, as_json,

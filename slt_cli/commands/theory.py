@@ -7,6 +7,8 @@ import math
 
 import click
 
+from ..options import json_option
+
 from ..errors import InputError
 from ..theory import DEFAULT_RATIO, check_inputs, elastic_constants, failure_modes, summary, table6_rows
 from ..theory.modes import unit_strength
@@ -73,7 +75,7 @@ def _print_table6() -> None:
 @click.option("--ratio", type=float, default=DEFAULT_RATIO, show_default=True, help="Rmax/Rmin (RR = 1/(1+ratio))")
 @click.option("--strength-ratio", type=float, default=None,
               help="τcs/σcn: also print each table-2 row's failure mode and strength")
-@click.option("--json", "as_json", is_flag=True, help="one JSON object instead of a table")
+@json_option("One JSON object instead of a table.")
 @click.option("--table6", "show_table6", is_flag=True, help="print table 6's theoretical ranges (θ = 30°-45°)")
 def theory(theta, kk, ratio, strength_ratio, as_json, show_table6):
     """Section 1 of the paper for one representative unit: m, n, RR, the coefficients of eqs. 9-26,

@@ -19,8 +19,7 @@ from typing import Callable, Iterable
 from ..engine import runner
 from ..engine.profile import YadeProfile
 from ..errors import SetupError
-
-DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
+from ..options import DEFAULT_WORKERS
 
 
 class LocalExecutor(Executor):
