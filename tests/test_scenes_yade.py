@@ -80,8 +80,25 @@ def test_biaxial_smoke(out):
     r, m = run_test(out, "biaxial", loading={"confining": 1e6})
     assert m["status"] == "ok", m["reason"]
     check_layout(r.path, "biaxial", ["axial_strain_bulk"])
-    assert m["confining_mean"] == pytest.approx(1e6, rel=0.05)  # PI servo, before the peak
+    assert m["confining_mean"] == pytest.approx(1e6, rel=0.05)  # pressure walls, before the peak
     assert 0.3 < m["peak_deviator"] / fc_table7(20e6, 50e6) < 3
+
+
+SIGMA3_TOL = 0.05  # |sigma3 / target - 1| held by the pressure walls (docs/profiles.md, biaxial servo)
+
+
+def test_biaxial_smoke_holds_6_mpa_through_the_peak(out):
+    """The sandstone calibration's 6 MPa row (it failed to settle with the old PI servo); ~15 s."""
+    micro = {"sigma_cn": 51e6, "tau_cs": 51e6, "kk": 2.172, "E_c": 14.165e9, "ratio": 2.0}
+    r, m = run_test(out, "biaxial", micro=micro, loading={"confining": 6e6})
+    assert m["status"] == "ok", m["reason"]
+    assert m["stop_reason"] == "post-peak"
+    assert abs(m["confining_at_peak"] / 6e6 - 1) < SIGMA3_TOL
+    assert abs(m["confining_mean"] / 6e6 - 1) < 0.01
+    assert m["confining_error_max"] < 2 * SIGMA3_TOL  # every sample up to the peak
+    with h5py.File(r.path) as f:
+        assert f["specimen"].attrs["settle_transits"] < 15  # ramp 5 + hold 2 transits when well behaved
+    assert m["peak_deviator"] > 6e6
 
 
 def test_cli_acceptance_ucs_smoke_json(out):

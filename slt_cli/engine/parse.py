@@ -12,8 +12,10 @@ Definitions (they are the ones reported everywhere in slt):
 - shear: tau_peak = peak shear stress; normal_stress = the servo's target (loading.normal_stress);
   normal_stress_at_peak = the measured one; normal_stress_mean = its mean up to the peak.
 - biaxial: peak_deviator = max(sigma1 - confining); sigma1_peak at that sample; confining = target;
-  confining_at_peak / confining_mean = the measured lateral stress at / up to the peak (the PI servo
-  holds it within a few % before the peak; the dilation burst at the peak can lift it by ~50%).
+  confining_at_peak / confining_mean = the measured lateral stress at / up to the peak;
+  confining_mean_loading = its mean over the whole loading; confining_error_max = the largest
+  |sigma3 / confining - 1| up to the peak (pressure walls: < 2% at 3-10 MPa; at 1 MPa single
+  samples stray by tens of % at bursts; each sample is the mean over its interval; docs/profiles.md).
 """
 
 from __future__ import annotations
@@ -192,7 +194,10 @@ def macro_properties(h5_path) -> dict:
         out["sigma1_peak"] = float(s1[ipk])
         out["confining"] = confining
         out["confining_at_peak"] = float(s3[ipk])
-        out["confining_mean"] = float(np.mean(s3[: ipk + 1]))  # the servo lags at the peak's dilation
+        out["confining_mean"] = float(np.mean(s3[: ipk + 1]))
+        out["confining_mean_loading"] = float(np.mean(s3))
+        if confining > 0:
+            out["confining_error_max"] = float(np.max(np.abs(s3[: ipk + 1] / confining - 1.0)))
     else:
         raise ParseError(f"{res['path']}: unknown test kind {kind!r}")
     return out

@@ -330,11 +330,56 @@ def finish(run, series, specimen):
     return status
 # <_cbm.py.j2 included here>
 
-# ---- biaxial compression: servo-controlled lateral walls at CONFINING, platens at VELOCITY ----
+# ---- biaxial compression: pressure-controlled lateral walls at CONFINING, platens at VELOCITY ----
+#
+# Why pressure walls, not a velocity servo: a velocity-controlled wall sees, within one servo update,
+# the stiffness of its disk-wall contacts (N_c * 2 E_c t), 50-130x the specimen's E*t*H/W that the
+# old PI gain was built on.  Updated every 15 steps, that loop was unstable (a period-2 limit cycle:
+# the axial stress jumped 0.5 <-> 12 MPa at a 6 MPa target and never settled), and where it held
+# (1 MPa) it lagged the dilation at the peak (sigma3 1.0 -> 1.6 MPa).  A wall with a mass and a
+# constant force F = sigma3 * (current length) * t pressing on it (YADE integrates it like a disk)
+# holds sigma3 exactly at rest and to within M*a while the specimen dilates, at any sigma3.
 SERIES = Series(SERIES_NAMES + ["axial_strain_bulk"])
 SPECIMEN = {"packing_key": PACKING_KEY}
 CONFINING = 1000000.0   # Pa
-SETTLE_TRANSITS = 30          # wave transits allowed for the isotropic stage
+WALL_STRIP = 0.5              # wall mass = mass of a strip of the specimen WALL_STRIP Rmax-diameters thick
+WALL_DT_MARGIN = 4.0          # ... but at least what keeps dt <= (its critical step) / WALL_DT_MARGIN
+RAMP_TRANSITS = 5.0           # the wall pressure ramps from 0 to CONFINING over this many wave transits
+SETTLE_TOL = 0.02             # settled: all four wall stresses within 2% of CONFINING ...
+HOLD_TRANSITS = 2.0           # ... for this many transits in a row
+MAX_SETTLE_TRANSITS = 60.0    # after the ramp; beyond that the run fails with the stresses it had
+
+
+class PressureWall:
+    """A rigid wall free along its axis, pushed towards the specimen by a (permanent) force."""
+
+    def __init__(self, wid, axis, outward, mass):
+        self.id, self.axis, self.outward = wid, axis, outward
+        b = O.bodies[wid]
+        b.dynamic = True
+        b.state.mass = mass
+        b.state.inertia = Vector3(mass, mass, mass)   # rotations are blocked; any positive value
+        b.state.blockedDOFs = "yzXYZ" if axis == 0 else "xzXYZ"
+        self.set(0.0)
+
+    def set(self, force):
+        """Press with force (N, >= 0) towards the specimen."""
+        f = [0.0, 0.0, 0.0]
+        f[self.axis] = -self.outward * force
+        O.forces.setPermF(self.id, Vector3(*f))
+
+    def contact_force(self):
+        """Compressive force of the disks on the wall (N): O.forces.f includes the permanent force."""
+        return self.outward * (O.forces.f(self.id)[self.axis] - O.forces.permF(self.id)[self.axis])
+
+    def make_platen(self, velocity):
+        """From pressure wall to a velocity-driven platen (stage 2)."""
+        self.set(0.0)
+        b = O.bodies[self.id]
+        b.dynamic = False
+        v = [0.0, 0.0, 0.0]
+        v[self.axis] = velocity
+        b.state.vel = Vector3(*v)
 
 
 def run():
@@ -350,68 +395,94 @@ def run():
     right = wall((x_hi, 0, 0), 0, -1)
     O.engines = cbm_engines(DAMPING)
     n_bonds = bond_and_time_step(ids, SPECIMEN, width0, height0, pk)
-    vmax = 100.0 * VELOCITY
-    # stiffness a wall sees: E_est * (loaded face) / (length across)
-    lat = Servo(CONFINING * height0 * THICKNESS, E_EST * height0 * THICKNESS / width0, vmax)
-    ax = Servo(CONFINING * width0 * THICKNESS, E_EST * width0 * THICKNESS / height0, vmax)
+    mass = sum(O.bodies[i].state.mass for i in ids)
+    strip = WALL_STRIP * 2.0 * float(np.max(r))
 
-    def forces():
-        fx = 0.5 * (O.forces.f(right)[0] - O.forces.f(left)[0])
-        fy = 0.5 * (O.forces.f(top)[1] - O.forces.f(bottom)[1])
-        return fx, fy
+    def wall_mass(face, across):
+        # lighter walls follow the dilation faster (measured, 6 MPa smoke: max |sigma3 error| before the
+        # peak 5.1% with 2 Rmax-diameter strips, 0.6% with 0.5); the floor bounds the wall's own
+        # frequency: contact stiffness at most one disk of Rmin per 2 Rmin of face, each 2 E_c t
+        k_wall = face / (2.0 * MICRO["rmin"]) * 2.0 * MICRO["E_c"] * THICKNESS
+        floor = k_wall * (WALL_DT_MARGIN * O.dt / 2.0) ** 2
+        return max(mass * min(1.0, strip / across), floor)
+
+    m_lat, m_ax = wall_mass(height0, width0), wall_mass(width0, height0)
+    SPECIMEN.update(wall_mass_lateral=m_lat, wall_mass_axial=m_ax)
+    walls = {"left": PressureWall(left, 0, -1, m_lat), "right": PressureWall(right, 0, 1, m_lat),
+             "bottom": PressureWall(bottom, 1, -1, m_ax), "top": PressureWall(top, 1, 1, m_ax)}
+    lateral = (walls["left"], walls["right"])
+    axial = (walls["bottom"], walls["top"])
 
     def size():
         w = O.bodies[right].state.pos[0] - O.bodies[left].state.pos[0]
         h = O.bodies[top].state.pos[1] - O.bodies[bottom].state.pos[1]
         return w, h
 
-    def servo_lateral(fx, h):
-        lat.target = CONFINING * h * THICKNESS
-        v = lat.velocity(fx)
-        O.bodies[right].state.vel = Vector3(v, 0, 0)
-        O.bodies[left].state.vel = Vector3(-v, 0, 0)
+    def stresses():
+        """(sigma_xx, sigma_yy): mean contact force of each wall pair over the current face."""
+        w, h = size()
+        fx = 0.5 * sum(p.contact_force() for p in lateral)
+        fy = 0.5 * sum(p.contact_force() for p in axial)
+        return fx / (h * THICKNESS), fy / (w * THICKNESS)
+
+    def press(pairs, sigma):
+        w, h = size()
+        for p in pairs:
+            p.set(sigma * (h if p.axis == 0 else w) * THICKNESS)
 
     ctrl = control_every(O.dt)
-    # stage 1: isotropic confinement to CONFINING on all four walls
-    settle_steps = int(SETTLE_TRANSITS * TRANSIT_TIME / O.dt)
-    recent = []
-    while True:
+    # stage 1: isotropic confinement, ramped, then held until all four walls read CONFINING
+    t_ramp = RAMP_TRANSITS * TRANSIT_TIME
+    hold = max(1, int(math.ceil(HOLD_TRANSITS * TRANSIT_TIME / (ctrl * O.dt))))
+    max_steps = int((RAMP_TRANSITS + MAX_SETTLE_TRANSITS) * TRANSIT_TIME / O.dt)
+    ok_updates, k = 0, 0
+    t0 = O.time
+    while CONFINING > 0:
+        sigma = CONFINING * min(1.0, (O.time - t0) / t_ramp)
+        press(lateral + axial, sigma)
         advance(ctrl)
-        fx, fy = forces()
-        w, h = size()
-        servo_lateral(fx, h)
-        ax.target = CONFINING * w * THICKNESS
-        v = ax.velocity(fy)
-        O.bodies[top].state.vel = Vector3(0, v, 0)
-        O.bodies[bottom].state.vel = Vector3(0, -v, 0)
+        k += 1
+        if k % 10 == 0:
+            fix_new_contacts()
         check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
-        recent = (recent + [max(lat.error(fx), ax.error(fy))])[-10:]  # settled: 10 updates within 2%
-        if CONFINING <= 0 or (O.iter >= settle_steps and max(recent) < 0.02):
+        wall_sigma = [p.contact_force() / ((size()[1] if p.axis == 0 else size()[0]) * THICKNESS)
+                      for p in lateral + axial]
+        err = max(abs(s / CONFINING - 1.0) for s in wall_sigma)
+        ramped = O.time - t0 >= t_ramp
+        ok_updates = ok_updates + 1 if (ramped and err < SETTLE_TOL) else 0
+        if ok_updates >= hold:
             break
-        if O.iter > 20 * settle_steps:
-            raise Diverged("failed: the confinement did not settle at %.3g Pa" % CONFINING)
-    SPECIMEN.update(settle_steps=O.iter)
-    # stage 2: axial loading, lateral walls keep CONFINING
-    O.bodies[top].state.vel = Vector3(0, -0.5 * VELOCITY, 0)
-    O.bodies[bottom].state.vel = Vector3(0, 0.5 * VELOCITY, 0)
+        if O.iter > max_steps:
+            raise Diverged("the confinement did not settle at %.3g Pa within %d steps (%.0f wave transits): "
+                           "the walls read %s MPa (tolerance %g%%)"
+                           % (CONFINING, O.iter, (O.time - t0) / TRANSIT_TIME,
+                              "/".join("%.3g" % (s / 1e6) for s in wall_sigma), 100 * SETTLE_TOL))
+    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME)
+    sxx, syy = stresses()
+    SPECIMEN.update(settled_lateral_stress=sxx, settled_axial_stress=syy)
+    # stage 2: axial loading by the platens, the lateral walls keep pressing with CONFINING
+    walls["top"].make_platen(-0.5 * VELOCITY)
+    walls["bottom"].make_platen(0.5 * VELOCITY)
     w0, h0 = size()
     p0 = positions(ids)
     every = max(1, sample_every(O.dt) // ctrl)
     stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
-    n = 0
+    n, acc = 0, []
     while True:
+        press(lateral, CONFINING)   # the loaded face shortens: keep the stress, not the force
         advance(ctrl)
-        fx, fy = forces()
-        w, h = size()
-        servo_lateral(fx, h)
         n += 1
+        # sigma3 = mean over the sample interval: one disk hitting a wall after a bond break is a
+        # spike of one update (up to +10% at the peak), not a change of the confining stress
+        acc.append(stresses()[0])
         if n % every:
             continue
         fix_new_contacts()
         refresh_dt()
+        w, h = size()
         strain = (h0 - h) / h0
-        sigma1 = fy / (w * THICKNESS)
-        sigma3 = fx / (h * THICKNESS)
+        sigma1 = stresses()[1]
+        sigma3, acc = float(np.mean(acc)), []
         exx, eyy = bulk_strain(p0, positions(ids))
         intact, bn, bs = bond_state()
         SERIES.add(time=O.time, steps=O.iter, axial_strain=strain, axial_stress=sigma1,

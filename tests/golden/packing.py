@@ -26,7 +26,7 @@ import time
 
 SPEC = json.loads("{\"E_gen\":100000000.0,\"damping\":0.8,\"damping_grow\":0.3,\"density\":2650.0,\"grow_stages\":10,\"grow_steps\":200,\"height\":0.008,\"kind\":\"packing\",\"max_steps\":200000,\"porosity\":0.16,\"ratio\":1.67,\"rmin\":0.0002,\"seed\":1,\"settle_steps\":100,\"shrink\":0.5,\"unb_tol\":0.03,\"width\":0.008}")
 OUTPUT = "/abs/out/packing.h5"
-RUN_KEY = "e1dd602afa568863"
+RUN_KEY = "fc0c22e359826cc7"
 TEMPLATE_HASH = "<hash>"
 
 # ---------------------------------------------------------------------------------------------
@@ -53,7 +53,8 @@ TEMPLATE_HASH = "<hash>"
 #       kn = 2*E_c*T, ks = kn/kk); cbm_engines(fix_every=K) runs it every K steps.
 #   critical_dt(safety=0.7) -> dt from the real per-contact kn, ks, disk masses and inertias
 #       (Gershgorin bound of the mass-scaled stiffness matrix); set_dt(safety) sets O.dt to it.
-#   bond_state() -> (n_intact, n_broken_normal, n_broken_shear); call it at every sample.
+#   bond_state() -> (n_intact, n_broken_normal, n_broken_shear); call it at every sample (it also
+#       refreshes the shear-break friction guard, see _bonded_friction).
 #   coordination(ids=None) -> dict(all=2*Nc/N, no_rattlers=..., n_rattlers=..., n_contacts=...)
 #   divergence_reason(xmin, xmax, ymin, ymax, ke_limit=None, margin=0.5, ke_ratio=100) -> "" or a
 #       one-line reason (NaN, disk out of the box grown by margin, kinetic energy > ke_limit or
@@ -248,7 +249,8 @@ def bond_contacts(E_c, kk, sigma_cn, tau_cs, mu, gap=0.0, kn_lock=None):
         ph.normalAdhesion = sigma_cn * area
         ph.shearAdhesion = tau_cs * area
         ph.cohesionDisablesFriction = True  # PFC contact bond: shear strength independent of Fn
-        ph.tangensOfFrictionAngle = tan_mu
+        ph.tangensOfFrictionAngle = _bonded_friction(tan_mu, ph.shearAdhesion,
+                                                     ph.kn * (pd - ph.unp))
         ph.fragile = True
         ph.cohesionBroken = False
         ph.shearForce = Vector3(0, 0, 0)
@@ -260,6 +262,22 @@ def bond_contacts(E_c, kk, sigma_cn, tau_cs, mu, gap=0.0, kn_lock=None):
     CBM["broken_normal"] = CBM["broken_shear"] = 0
     CBM["last_fix_iter"] = O.iter - 1  # the bonding step's contacts are done (see fix_new_contacts)
     return len(bonds)
+
+
+def _bonded_friction(mu, shear_strength, fn):
+    """Friction coefficient an intact bond carries (unused while bonded, used at its shear break).
+
+    Why: when YADE 2023.02a's Law2_ScGeom6D_CohFrictPhys_CohesionMoment breaks a bond in shear it
+    rescales the shear force to the friction limit, Fs <- Fs * (mu*Fn/Fs), also when mu*Fn > Fs: the
+    force jumps UP to mu*Fn (measured at mu = 10: 2.04e4 N -> 2.49e5 N in one step, +16 J of spring
+    energy from one contact; a cascade of these blew the smoke UCS up).  PFC keeps min(Fs, mu*Fn).
+    With the bond's coefficient at most tau_cs*A/Fn (Fn of the last sample) the rescaled force is at
+    most the bond's shear strength (Fs at the break, to within one increment and the change of Fn
+    since the sample); bond_state() refreshes it at every sample and gives broken bonds mu.
+    """
+    if fn > 0 and mu * fn > shear_strength:
+        return shear_strength / fn
+    return mu
 
 
 def _fix_wall(i):
@@ -366,11 +384,13 @@ def bond_state():
             continue
         ph = i.phys
         if ph.cohesionBroken:
+            ph.tangensOfFrictionAngle = p["mu"]  # see _bonded_friction
             gone.append((key, "shear"))
             continue
         intact += 1
         n_lim, s_lim = ph.normalAdhesion, ph.shearAdhesion
         fn = ph.kn * (i.geom.penetrationDepth - ph.unp)
+        ph.tangensOfFrictionAngle = _bonded_friction(p["mu"], s_lim, fn)
         util[0] = -fn / n_lim if n_lim > 0 else 0.0
         util[1] = ph.shearForce.norm() / s_lim if s_lim > 0 else 0.0
     for key, mode in gone:
