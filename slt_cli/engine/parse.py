@@ -9,7 +9,7 @@ Definitions (they are the ones reported everywhere in slt):
   homogeneous strain of all disks (``axial_strain_bulk``; the platen strain contains the disk-platen
   contact compliance, which would bias nu).  Elastic-only runs (stopped at first damage) use 20%-50%
   of the largest stress reached.  ``E_bulk`` is E on the bulk strain.
-- shear: tau_peak = peak shear stress; normal_stress = the servo's target (loading.normal_stress);
+- shear: tau_peak = peak shear stress; normal_stress = the pressure platen's target (loading.normal_stress);
   normal_stress_at_peak = the measured one; normal_stress_mean = its mean up to the peak.
 - biaxial: peak_deviator = max(sigma1 - confining); sigma1_peak at that sample; confining = target;
   confining_at_peak / confining_mean = the measured lateral stress at / up to the peak;

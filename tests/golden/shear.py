@@ -247,44 +247,6 @@ def bulk_strain(p0, p):
     return float(coef[0, 0]), float(coef[1, 1])
 
 
-class Servo:
-    """PI velocity servo of a rigid wall on a target force.
-
-    v = Kp e + Ki int(e) dt, e = F - F_target; Kp = 1 / (K * SERVO_TRANSITS * T_w) with K the
-    specimen's estimated stiffness seen by the wall (a force error decays over about a wave transit,
-    faster rings); the integral term (time constant SERVO_INTEGRAL transits) follows the steady
-    wall speed that dilation asks for without a lasting force error (a P servo lagged by ~sigma_peak/25
-    at the peak of a biaxial test).  |v| is capped at vmax.
-    """
-
-    def __init__(self, target, stiffness, vmax):
-        self.target = target
-        self.kp = 1.0 / (stiffness * SERVO_TRANSITS * TRANSIT_TIME)
-        self.ki = self.kp / (SERVO_INTEGRAL * TRANSIT_TIME)
-        self.vmax = vmax
-        self.integral = 0.0
-        self.last_time = None
-
-    def velocity(self, force):
-        e = force - self.target
-        t = O.time
-        if self.last_time is not None:
-            self.integral += e * (t - self.last_time)
-            # anti-windup: the integral alone never asks for more than vmax
-            lim = self.vmax / self.ki
-            self.integral = max(-lim, min(lim, self.integral))
-        self.last_time = t
-        v = self.kp * e + self.ki * self.integral
-        return max(-self.vmax, min(self.vmax, v))
-
-    def error(self, force):
-        return abs(force - self.target) / max(abs(self.target), 1e-12)
-
-
-SERVO_TRANSITS = 1.0
-SERVO_INTEGRAL = 4.0
-
-
 def control_every(dt):
     """Steps between servo updates: a tenth of a wave transit."""
     return max(1, int(round(0.1 * TRANSIT_TIME / dt)))
@@ -331,11 +293,25 @@ def finish(run, series, specimen):
 # <_cbm.py.j2 included here>
 from yade.wrapper import Bo1_Box_Aabb, Ig2_Box_Sphere_ScGeom
 
-# ---- direct shear box: lower half fixed, upper half moved at VELOCITY, servo-controlled top platen ----
+# ---- direct shear box: lower half fixed, upper half moved at VELOCITY, pressure-controlled top platen ----
+#
+# Why a pressure platen, not a velocity servo: a velocity-controlled platen sees, within one servo
+# update, the stiffness of its disk-platen contacts (N_c * 2 E_c t), tens of times the specimen's E*t
+# that the PI gain was built on.  At the fast profile (2300 disks, 2 MPa) that loop overshot to 3.8 MPa
+# and never settled (failed after ~260 s).  A platen with a mass, free along y and pressed by the
+# constant force NORMAL_STRESS * width * t (YADE integrates it like a disk), holds sigma_n exactly at
+# rest and to within M*a while the specimen dilates or contracts in shear, at any sigma_n.
 SERIES = Series(SERIES_NAMES + ["shear_displacement", "shear_stress", "normal_stress"])
 SPECIMEN = {"packing_key": PACKING_KEY}
-NORMAL_STRESS = 5000000.0   # Pa, held by the top platen's servo
-SETTLE_TRANSITS = 30                   # wave transits allowed for the normal stress to settle
+NORMAL_STRESS = 5000000.0   # Pa, pressed by the top platen
+PLATEN_STRIP = 0.5             # platen mass = mass of a strip of the specimen PLATEN_STRIP Rmax-diameters thick
+PLATEN_DT_MARGIN = 2.0         # ... but at least what keeps dt <= (its critical step) / PLATEN_DT_MARGIN
+                               # (biaxial's walls use 4; 2 let the 0.5 MPa smoke platen go from the
+                               # floor 0.011 kg to the strip's 0.007 kg: worst row 5.6% -> 4.1% off)
+RAMP_TRANSITS = 5.0            # the platen force ramps from 0 to its target over this many wave transits
+SETTLE_TOL = 0.02              # settled: the platen reads NORMAL_STRESS within 2% ...
+HOLD_TRANSITS = 2.0            # ... for this many transits in a row
+MAX_SETTLE_TRANSITS = 60.0     # after the ramp; beyond that the run fails with the stress it had
 
 
 def box(center, half):
@@ -373,38 +349,79 @@ def run():
     n_bonds = bond_and_time_step(ids, SPECIMEN, width, height0, pk)
     SPECIMEN.update(gap=gap)
     area = width * THICKNESS
-    # the box confines the specimen laterally: its oedometric stiffness is ~2x E*t (a gain made for
-    # E*t overshot to 8.9 MPa on a 5 MPa target and never settled)
-    servo = Servo(NORMAL_STRESS * area, 2.0 * STIFFNESS_EST, vmax=100.0 * VELOCITY)
+    mass = sum(O.bodies[i].state.mass for i in ids)
+    # lighter platens follow the dilation faster; the floor bounds the platen's own frequency: contact
+    # stiffness at most one disk of Rmin per 2 Rmin of face, each 2 E_c t (as biaxial.py.j2's walls)
+    k_platen = width / (2.0 * MICRO["rmin"]) * 2.0 * MICRO["E_c"] * THICKNESS
+    m_top = max(mass * min(1.0, PLATEN_STRIP * 2.0 * rmax / height0),
+                k_platen * (PLATEN_DT_MARGIN * O.dt / 2.0) ** 2)
+    p = O.bodies[top]
+    p.dynamic = True
+    p.state.mass = m_top
+    p.state.inertia = Vector3(m_top, m_top, m_top)   # rotations are blocked; any positive value
+    p.state.blockedDOFs = "xzXYZ"                    # free along y; x follows the prescribed velocity
+    SPECIMEN.update(platen_mass=m_top)
+    # O.forces.permF on a body that never had a permanent force reads past YADE's array (segfault,
+    # exit -11): give the platen one (zero) before anything reads it, also when NORMAL_STRESS = 0
+    O.forces.setPermF(top, Vector3(0, 0, 0))
+
+    def press(force):
+        O.forces.setPermF(top, Vector3(0, -force, 0))
+
+    def normal_force():
+        """Compressive force of the disks on the platen (N): O.forces.f includes the permanent force."""
+        return O.forces.f(top)[1] - O.forces.permF(top)[1]
+
+    def advance_mean(steps):
+        """Step like advance() and return the platen's mean normal stress over those steps: the
+        platen rings on its contacts within a few steps, and one reading per update would sample that
+        ringing (measured effect small: 0.5 MPa smoke, worst row 5.7% -> 5.6% off)."""
+        step, f, total = O.step, O.forces.f, 0.0
+        for _ in range(steps):
+            step()
+            total += f(top)[1]
+        return (total / steps - O.forces.permF(top)[1]) / area
+
     y_top0 = O.bodies[top].state.pos[1]
     x_up0 = O.bodies[upper[0]].state.pos[0]
     ctrl = control_every(O.dt)
     every = max(1, sample_every(O.dt) // ctrl)
     stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
 
-    def normal_force():
-        return O.forces.f(top)[1]
-
-    # stage 1: bring the normal stress to its target, no shear
-    settle_steps = int(SETTLE_TRANSITS * TRANSIT_TIME / O.dt)
-    recent = []
-    while O.iter < settle_steps or (NORMAL_STRESS > 0 and max(recent) > 0.02):
-        advance(ctrl)
-        O.bodies[top].state.vel = Vector3(0, servo.velocity(normal_force()), 0)
-        recent = (recent + [servo.error(normal_force())])[-10:]  # settled: 10 updates within 2%
+    # stage 1: ramp the platen force to NORMAL_STRESS * area, then hold until the platen reads it
+    t_ramp = RAMP_TRANSITS * TRANSIT_TIME
+    hold = max(1, int(math.ceil(HOLD_TRANSITS * TRANSIT_TIME / (ctrl * O.dt))))
+    max_steps = int((RAMP_TRANSITS + MAX_SETTLE_TRANSITS) * TRANSIT_TIME / O.dt)
+    ok_updates, k = 0, 0
+    t0 = O.time
+    sigma = float("nan")
+    while NORMAL_STRESS > 0:
+        press(NORMAL_STRESS * area * min(1.0, (O.time - t0) / t_ramp))
+        sigma = advance_mean(ctrl)
+        k += 1
+        if k % 10 == 0:
+            fix_new_contacts()
         check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
-        if O.iter > 20 * settle_steps:
-            raise Diverged("failed: the normal stress did not settle at %.3g Pa (reached %.3g Pa)"
-                           % (NORMAL_STRESS, normal_force() / area))
-    SPECIMEN.update(settle_steps=O.iter)
-    # stage 2: shear the upper half (side plates and platen) at VELOCITY
+        ramped = O.time - t0 >= t_ramp
+        ok_updates = ok_updates + 1 if (ramped and abs(sigma / NORMAL_STRESS - 1.0) < SETTLE_TOL) else 0
+        if ok_updates >= hold:
+            break
+        if O.iter > max_steps:
+            raise Diverged("the normal stress did not settle at %.3g Pa within %d steps (%.0f wave transits): "
+                           "the platen reads %.3g Pa (tolerance %g%%)"
+                           % (NORMAL_STRESS, O.iter, (O.time - t0) / TRANSIT_TIME, sigma, 100 * SETTLE_TOL))
+    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME,
+                    settled_normal_stress=sigma)
+    # stage 2: shear the upper half (side plates and platen) at VELOCITY; the platen keeps pressing
     for bid in upper:
         O.bodies[bid].state.vel = Vector3(VELOCITY, 0, 0)
-    n = 0
+    O.bodies[top].state.vel = Vector3(VELOCITY, O.bodies[top].state.vel[1], 0)
+    n, acc = 0, []
     while True:
-        advance(ctrl)
-        O.bodies[top].state.vel = Vector3(VELOCITY, servo.velocity(normal_force()), 0)
         n += 1
+        # sigma_n = mean over the sample interval (every step): a disk hitting the platen after a bond
+        # break is a spike of a few steps, not a change of the normal stress
+        acc.append(advance_mean(ctrl))
         if n % every:
             continue
         fix_new_contacts()
@@ -414,7 +431,7 @@ def run():
         f_up = -sum(O.forces.f(i)[0] for i in upper + [top])
         f_lo = sum(O.forces.f(i)[0] for i in lower)
         tau = 0.5 * (f_up + f_lo) / area
-        sigma = normal_force() / area
+        sigma, acc = float(np.mean(acc)), []
         settle = (y_top0 - O.bodies[top].state.pos[1]) / height0   # compression positive, dilation negative
         intact, bn, bs = bond_state()
         SERIES.add(time=O.time, steps=O.iter, axial_strain=settle, axial_stress=sigma,

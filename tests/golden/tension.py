@@ -247,44 +247,6 @@ def bulk_strain(p0, p):
     return float(coef[0, 0]), float(coef[1, 1])
 
 
-class Servo:
-    """PI velocity servo of a rigid wall on a target force.
-
-    v = Kp e + Ki int(e) dt, e = F - F_target; Kp = 1 / (K * SERVO_TRANSITS * T_w) with K the
-    specimen's estimated stiffness seen by the wall (a force error decays over about a wave transit,
-    faster rings); the integral term (time constant SERVO_INTEGRAL transits) follows the steady
-    wall speed that dilation asks for without a lasting force error (a P servo lagged by ~sigma_peak/25
-    at the peak of a biaxial test).  |v| is capped at vmax.
-    """
-
-    def __init__(self, target, stiffness, vmax):
-        self.target = target
-        self.kp = 1.0 / (stiffness * SERVO_TRANSITS * TRANSIT_TIME)
-        self.ki = self.kp / (SERVO_INTEGRAL * TRANSIT_TIME)
-        self.vmax = vmax
-        self.integral = 0.0
-        self.last_time = None
-
-    def velocity(self, force):
-        e = force - self.target
-        t = O.time
-        if self.last_time is not None:
-            self.integral += e * (t - self.last_time)
-            # anti-windup: the integral alone never asks for more than vmax
-            lim = self.vmax / self.ki
-            self.integral = max(-lim, min(lim, self.integral))
-        self.last_time = t
-        v = self.kp * e + self.ki * self.integral
-        return max(-self.vmax, min(self.vmax, v))
-
-    def error(self, force):
-        return abs(force - self.target) / max(abs(self.target), 1e-12)
-
-
-SERVO_TRANSITS = 1.0
-SERVO_INTEGRAL = 4.0
-
-
 def control_every(dt):
     """Steps between servo updates: a tenth of a wave transit."""
     return max(1, int(round(0.1 * TRANSIT_TIME / dt)))
