@@ -1,0 +1,147 @@
+"""benchmarks/: the extrapolation arithmetic and the markdown writer (no YADE, no timing)."""
+
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks import extrapolate, report  # noqa: E402
+
+
+def test_work_units_scale_with_disks_and_length_over_rmin():
+    base = extrapolate.work_units(1000, 0.025, 2e-4)
+    assert extrapolate.work_units(2000, 0.025, 2e-4) == pytest.approx(2 * base)
+    # half the radius: the same specimen holds 4x the disks and takes 2x the steps
+    assert extrapolate.work_units(4000, 0.025, 1e-4) == pytest.approx(8 * base)
+    with pytest.raises(ValueError):
+        extrapolate.work_units(0, 0.025, 2e-4)
+
+
+def test_scaled_cost_is_proportional():
+    assert extrapolate.scaled_cost(60.0, 1e5, 3e5) == pytest.approx(180.0)
+
+
+def test_power_law_recovers_exponent_and_prefactor():
+    pts = [(n, 2e-3 * n ** 1.4) for n in (300, 1800, 9000)]
+    a, p = extrapolate.power_law(pts)
+    assert p == pytest.approx(1.4, rel=1e-9)
+    assert a == pytest.approx(2e-3, rel=1e-9)
+    assert extrapolate.packing_cost(a, p, 5000) == pytest.approx(2e-3 * 5000 ** 1.4)
+
+
+def test_power_law_one_point_is_linear_and_no_point_is_an_error():
+    a, p = extrapolate.power_law([(500, 5.0)])
+    assert p == 1.0 and a == pytest.approx(0.01)
+    a, p = extrapolate.power_law([(500, 4.0), (500, 6.0)])  # same N: averaged (geometric mean)
+    assert p == 1.0 and extrapolate.packing_cost(a, p, 500) == pytest.approx(math.sqrt(24.0))
+    with pytest.raises(ValueError):
+        extrapolate.power_law([])
+
+
+def test_plan_estimate_shares_work_but_not_below_the_longest_run():
+    assert extrapolate.plan_estimate([10, 20, 30], [4], 2) == pytest.approx(32.0)
+    assert extrapolate.plan_estimate([100, 1, 1], [], 2) == pytest.approx(100.0)
+    assert extrapolate.plan_estimate([], [], 2) == 0.0
+    with pytest.raises(ValueError):
+        extrapolate.plan_estimate([1], [], 0)
+
+
+@pytest.mark.parametrize("sec, text", [(5.04, "5.0 s"), (42, "42 s"), (300, "5.0 min"),
+                                       (7200, "2.0 h"), (4 * 86400, "4.0 d"), (None, "n/a")])
+def test_fmt_duration(sec, text):
+    assert extrapolate.fmt_duration(sec) == text
+
+
+def _data(stale=False):
+    run = {"key": "r1", "kind": "ucs", "status": "ok", "cached": False, "n_disks": 1791, "steps": 18000,
+           "wall_script_s": 80.0, "wall_process_s": 82.5, "cpu_s": 61.25, "max_rss_mb": 150.0,
+           "template_hash": "old" if stale else "h-ucs",
+           "macro": {"fc": 31.4e6, "E": 6.02e9, "nu": 0.214}}
+    cached = {"key": "r2", "kind": "tension", "status": "ok", "cached": True, "n_disks": 900, "steps": 5000,
+              "wall_script_s": 30.0, "cpu_s": None, "template_hash": "h-tension"}
+    pack = {"key": "p1", "kind": "packing", "status": "ok", "cached": False, "n_disks": 1791,
+            "wall_script_s": 12.0, "cpu_s": 11.5, "template_hash": "h-packing"}
+    return {
+        "machine": {"nproc": 2, "cpu": "Test CPU", "memory_gb": 23.4, "date": "2026-12-14 17:00 UTC",
+                    "commit": "none (no commit yet)", "versions": {"yade": "2023.02a", "h5py": "3.7"},
+                    "loadavg": [4.5, 4, 3]},
+        "conditions": {"notes": ["shared CPU"], "niceness": 10, "end_loadavg": [3.0, 3, 3]},
+        "runs": {"r1": run, "r2": cached, "p1": pack},
+        "kinds": {"fast": {"ucs": {"run": "r1", "packing": "p1"}, "tension": {"run": "r2", "packing": None}}},
+        "model_check": [{"kind": "ucs", "smoke_s": 4.0, "predicted_fast_s": 50.0, "measured_fast_s": 61.25,
+                         "basis": "cpu", "ratio": 1.225}],
+        "extrapolation": {"workers": 2, "refs": {"ucs": {"cost": 61.25, "basis": "cpu"}},
+                          "packing_law": [1e-3, 1.25], "packing_points": [[1791, 11.5]],
+                          "plans": [{"plan": "C", "kinds": {"ucs": 30}, "runs": 30, "packings": 1,
+                                     "tests_s": 1837.5, "packings_s": 11.5, "estimate_s": 924.5,
+                                     "naive_s": 918.75, "max_units_ratio": 1.0, "complete": True},
+                                    {"plan": "A", "kinds": {"tension": 280}, "runs": 280, "packings": 56,
+                                     "tests_s": None, "packings_s": 88.0, "estimate_s": None, "naive_s": None,
+                                     "max_units_ratio": None, "complete": False}],
+                          "total_s": None},
+        "plans": {"C": {"runs": 30, "fresh": 30, "cached": 0, "statuses": {"ok": 30}, "wall_s": 1500.0,
+                        "cpu_s": 2400.0, "workers": 2, "measured_at": "2026-12-14T17:40:00Z"}},
+        "accuracy": [{"profile": "fast", "seed": 1, "rate_factor": 1.0, "run": "r1", "packing": "p1"}],
+        "current_templates": {"ucs.py.j2": "h-ucs", "tension.py.j2": "h-tension", "packing.py.j2": "h-packing"},
+        "bench_dir": "/tmp/bench",
+    }
+
+
+def test_markdown_marks_measured_and_extrapolated_numbers():
+    text = report.markdown(_data())
+    assert text.startswith("# Benchmarks")
+    assert "2 CPUs (Test CPU)" in text and "YADE 2023.02a" in text and "shared CPU" in text
+    assert "Cost of one run per test kind (measured)" in text
+    assert "| fast | ucs | ok | 1791 | 18000 | 80.0 | 82.5 | 61.2 | 0.74 | 150 |" in text
+    # a run found finished is not presented as timed
+    assert "| fast | tension | ok | 900 | 5000 | 30.0 | cached | not timed |" in text
+    assert "at the fast profile on 2 workers (extrapolated)" in text
+    assert "| C | 30 ucs | 30 | 1 | 30.6 min | 12 s | 15.3 min | 15.4 min | 1 |" in text
+    assert "| A | 280 tension | 280 | 56 | n/a | 88 s (partial) | n/a | n/a (a kind not measured) |" in text
+    assert "| C | 30 | 30 | ok 30 | 2 | 25.0 min | 40.0 min | 20.0 min | 15.4 min |" in text
+    assert "| fast | 1 | 1 | 1791 | ok | 31.40 | 6.02 | 0.214 |" in text
+    assert "template hashes match" in text
+
+
+def test_markdown_says_when_the_engine_changed_after_measuring():
+    text = report.markdown(_data(stale=True))
+    assert "templates changed after some of these measurements" in text
+    assert "ucs.py.j2: 1 run(s)" in text
+
+
+def test_accuracy_summary_compares_smoke_scatter_with_fast_and_notes_failures():
+    data = _data()
+    for i, fc in enumerate((30e6, 34e6)):
+        data["runs"][f"s{i}"] = {"key": f"s{i}", "kind": "ucs", "status": "ok", "cached": False, "cpu_s": 5.0,
+                                 "wall_script_s": 6.0, "macro": {"fc": fc, "E": 6.02e9, "nu": 0.214}}
+        data["accuracy"].append({"profile": "smoke", "seed": i + 1, "rate_factor": 1.0, "run": f"s{i}"})
+    data["runs"]["r2"].update(status="failed", reason="failed: the confinement did not settle")
+    text = report.markdown(data)
+    # mean 32 ± 2.83 MPa against 31.4 MPa: +2 %; 61.25 s / 5 s = 12x
+    assert "fc 32.00 ± 2.83 MPa vs 31.40 MPa (+2 %)" in text
+    assert "costs 12× a smoke run" in text
+    assert "- fast tension: failed: the confinement did not settle (a failed run's" in text
+
+
+def test_two_bench_processes_sharing_a_folder_keep_each_others_results(tmp_path):
+    from benchmarks.run import Bench
+
+    a = Bench(tmp_path, timeout=None, log=lambda *_: None)   # e.g. a long --paper call, started first
+    b = Bench(tmp_path, timeout=None, log=lambda *_: None)   # a per-kind refresh, started later
+    b.data["runs"]["new"] = {"key": "new", "kind": "ucs"}
+    b.touched.add(("runs", "new"))
+    b.set_kind("fast", "ucs", {"run": "new", "packing": None})
+    b.set_accuracy([{"profile": "fast", "seed": 1, "rate_factor": 1.0, "run": "new"}])
+    b.save()
+    a.data.setdefault("kinds", {})["fast"] = {"ucs": {"run": "stale", "packing": None}}  # loaded earlier
+    a.set_kind("paper", "ucs", {"run": "p", "packing": None})
+    a.set_accuracy([{"profile": "paper", "seed": 1, "rate_factor": 1.0, "run": "p"}])
+    a.save()
+    data = Bench(tmp_path, timeout=None).data
+    assert data["kinds"]["fast"]["ucs"]["run"] == "new"        # a's stale copy does not win
+    assert data["kinds"]["paper"]["ucs"]["run"] == "p"
+    assert {r["run"] for r in data["accuracy"]} == {"new", "p"}
+    assert "new" in data["runs"]
