@@ -155,3 +155,16 @@ def test_one_step_is_clamped():
     assert new["sigma_cn"] == pytest.approx(3 * 34.896e6, rel=1e-4) and d["clamped"]["sigma_cn"]
     assert new["E_c"] == pytest.approx(0.5 * 14.165e9, rel=1e-4) and d["clamped"]["E_c"]
     assert any("clamped" in s for s in d["steps"])
+
+
+def test_ratio_gap_explains_a_model_whose_fc_over_sigma_t_misses_the_lab():
+    # YADE's sandstone sets (fast profile): fc/sigma_t 4.3-5.0 at strength ratios 1 and 2, lab 10.7
+    lab = {"sigma_t": 5.99e6, "fc": 64e6}
+    sets = [{"micro": {"sigma_cn": 33.4e6, "tau_cs": 66.9e6}, "simulated": {"sigma_t": 12.31e6, "fc": 52.95e6}},
+            {"micro": {"sigma_cn": 45.9e6, "tau_cs": 45.9e6}, "simulated": {"sigma_t": 11.90e6, "fc": 59.24e6}}]
+    why = adjust.ratio_gap(sets, lab, 0.1)
+    assert why is not None and "below the lab's 10.7" in why and "1, 2" in why
+    # a model that can reach the lab's ratio needs no explanation
+    sets[1]["simulated"] = {"sigma_t": 6.0e6, "fc": 62e6}
+    assert adjust.ratio_gap(sets, lab, 0.1) is None
+    assert adjust.ratio_gap([], lab, 0.1) is None

@@ -53,6 +53,29 @@ def ratio_score(simulated: dict, lab: dict) -> float | None:
     return abs(math.log((simulated["fc"] / simulated["sigma_t"]) / (lab["fc"] / lab["sigma_t"])))
 
 
+def ratio_gap(sets: list[dict], lab: dict, tolerance: float) -> str | None:
+    """Why sigma_t and fc cannot both be met, when no simulated set's fc/sigma_t comes near the lab's.
+
+    Eq. 11 and eqs. 12-13 make sigma_t and fc both proportional to the bond strengths at a fixed
+    tau_cs/sigma_cn, so scaling the strengths never changes fc/sigma_t: if every strength ratio tried
+    misses the lab's fc/sigma_t by more than about twice the tolerance, no amount of adjusting meets both.
+    """
+    seen = [s["simulated"]["fc"] / s["simulated"]["sigma_t"] for s in sets
+            if s["simulated"].get("fc") and s["simulated"].get("sigma_t")]
+    if not seen:
+        return None
+    target = lab["fc"] / lab["sigma_t"]
+    lo, hi = min(seen), max(seen)
+    if lo / (1 + 2 * tolerance) <= target <= hi * (1 + 2 * tolerance):
+        return None
+    ratios = sorted({round(strength_ratio(s["micro"]), 3) for s in sets if s["simulated"].get("fc")})
+    side = "below" if hi < target else "above"
+    return (f"the model's fc/sigma_t is {lo:.3g}-{hi:.3g} at tau_cs/sigma_cn = "
+            f"{', '.join(f'{r:g}' for r in ratios)}, {side} the lab's {target:.3g}: scaling the bond strengths "
+            f"keeps fc/sigma_t, so sigma_t and fc cannot both be met; --strength-target fc matches the UCS "
+            f"instead (sigma_t then off by about {target / (hi if side == 'below' else lo) - 1:+.0%})")
+
+
 def choose_base(sets: list[dict], lab: dict) -> tuple[dict | None, dict]:
     """The simulated set whose fc/sigma_t best matches the lab's, and why (scores of every set).
 

@@ -83,6 +83,7 @@ def render(doc: dict, analytic_text: str = "") -> str:
     out += [f"- Result: **{verdict}**; status of the runs: {doc['status']} "
             f"({doc['counts']['runs']} runs: {doc['counts']['launched']} launched, "
             f"{doc['counts']['cached']} reused, {doc['counts']['failed']} not ok).",
+            *([f"- Why: {doc['diagnosis']}."] if doc.get("diagnosis") else []),
             f"- Profile `{s['profile']}`, seed {s['seed']}, tolerance ±{s['tolerance'] * 100:g}% on σt, fc and E, "
             f"at most {s['max_iter']} adjusted set(s), σcn set by {s['strength_target']}, "
             f"kk correction {'on' if s['adjust_kk'] else 'off'}, "

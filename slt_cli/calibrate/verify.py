@@ -284,6 +284,8 @@ class Verification:
             "status": "ok" if not self.failures else "failed",
             "converged": converged is not None,
             "stop_reason": stop_reason,
+            "diagnosis": None if converged is not None else adjust.ratio_gap(
+                [t.view() for t in self.trials if t.simulated], lab, self.s.tolerance),
             "final": None if final is None else {
                 "set": final.name, "micro": final.micro, "simulated": final.simulated,
                 "errors": final.errors(lab), "triaxial": final.triaxial,

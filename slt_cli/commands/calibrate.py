@@ -156,6 +156,8 @@ def summary(doc: dict) -> str:
     state = "converged" if doc["converged"] else "not converged"
     out = [f"{doc['name']}: calibrated by simulation (profile {s['profile']}, seed {s['seed']}, "
            f"tolerance {s['tolerance'] * 100:g}%): {state} after {adjusted} adjusted set(s); {doc['stop_reason']}"]
+    if doc.get("diagnosis"):
+        out.append(f"  why: {doc['diagnosis']}")
     fin = doc.get("final")
     if fin:
         m, sim, err, lab = fin["micro"], fin["simulated"], fin["errors"], doc["lab"]
