@@ -13,11 +13,13 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 setup: $(APT_STAMP) $(PIP_STAMP)
 
-# Debian's YADE and h5py for the rendered scripts (they run under /usr/bin/python3.11, not the venv).
+# Debian's YADE and h5py for the rendered scripts (they run under /usr/bin/python3.11, not the venv),
+# and python3-venv for the venv itself.
 $(APT_STAMP):
 	@mkdir -p $(VENV)
-	@if OMP_NUM_THREADS=1 PYTHONPATH=$(YADE_PYTHONPATH) $(YADE_PY) -c "import yade, h5py" >/dev/null 2>&1; then \
-	  echo "YADE and h5py found"; \
+	@if OMP_NUM_THREADS=1 PYTHONPATH=$(YADE_PYTHONPATH) $(YADE_PY) -c "import yade, h5py" >/dev/null 2>&1 \
+	    && $(PYTHON) -c "import ensurepip, venv" >/dev/null 2>&1; then \
+	  echo "YADE, h5py and venv found"; \
 	else \
 	  echo "installing Debian's yade and python3-h5py"; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq yade python3-h5py python3-venv >/dev/null; \
