@@ -348,8 +348,7 @@ def run():
     pk = remove_overlaps(load_packing(PACKING))
     x, y, r = pk["x"], pk["y"], pk["r"]
     ids = make_disks(pk)
-    x_lo, x_hi = float(np.min(x - r)), float(np.max(x + r))
-    y_lo, y_hi = float(np.min(y - r)), float(np.max(y + r))
+    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
     width0, height0 = x_hi - x_lo, y_hi - y_lo
     bottom = wall((0, y_lo, 0), 1, 1)
     top = wall((0, y_hi, 0), 1, -1)

@@ -312,8 +312,7 @@ def run():
     disc = dict(pk, x=pk["x"][inside], y=pk["y"][inside], r=pk["r"][inside])
     x, y, r = disc["x"], disc["y"], disc["r"]
     ids = make_disks(disc)
-    x_lo, x_hi = float(np.min(x - r)), float(np.max(x + r))
-    y_lo, y_hi = float(np.min(y - r)), float(np.max(y + r))
+    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
     O.engines = cbm_engines(DAMPING)
     n_bonds = bond_and_time_step(ids, SPECIMEN, x_hi - x_lo, y_hi - y_lo, disc)
     outer = np.hypot(x - cx, y - cy) + r >= 0.5 * DIAMETER - 2.0 * float(np.max(r))

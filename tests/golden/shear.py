@@ -326,8 +326,7 @@ def run():
     pk = remove_overlaps(load_packing(PACKING))
     x, y, r = pk["x"], pk["y"], pk["r"]
     ids = make_disks(pk)
-    x_lo, x_hi = float(np.min(x - r)), float(np.max(x + r))
-    y_lo, y_hi = float(np.min(y - r)), float(np.max(y + r))
+    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
     width, height0 = x_hi - x_lo, y_hi - y_lo
     rmax = float(np.max(r))
     b = 2.0 * rmax                      # half-thickness of the box plates
