@@ -19,9 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import TableError
-from .paths import PAPER_TABLES, YADE_TABLES
+from .paths import NAMES, table_set
 
-NAMED_SETS = {"paper": PAPER_TABLES, "yade": YADE_TABLES}
 KEY_COLUMNS = ("rmin_mm", "ratio", "strength_ratio", "strength_ratio_lo", "strength_ratio_hi")
 REQUIRED_COLUMNS = ("table", "coefficient", "value")
 
@@ -105,10 +104,10 @@ class TableSet:
     @classmethod
     def load(cls, name_or_path: str | Path = "paper") -> "TableSet":
         text = str(name_or_path)
-        folder = Path(NAMED_SETS.get(text, text))
-        label = text if text in NAMED_SETS else str(folder)
+        folder = table_set(text)
+        label = text if text in NAMES else str(folder)
         if not folder.is_dir():
-            hint = " (run `slt fit` to make tables/yade)" if text == "yade" else ""
+            hint = " (run `slt fit SPEC` to make ./tables/yade)" if text == "yade" else ""
             raise TableError(f"table set {label!r}: no such folder {folder}{hint}; use 'paper', 'yade' or a folder")
         files = sorted(folder.glob("*.csv"))
         if not files:

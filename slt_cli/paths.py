@@ -1,8 +1,10 @@
-"""Where the project's data folders live.
+"""Where the project's data folders live, and how a user's table-set name becomes a folder.
 
 slt is installed editable (``make setup``), so the top-level ``tables/`` and
 ``yade_templates/`` folders sit next to the package.  ``SLT_ROOT`` overrides
-that for an installed copy.
+that for an installed copy.  The install is read, never written: ``slt fit``
+writes to ``./tables/yade`` of the working directory (``FIT_TO``), and every
+relative path a user gives is relative to the working directory.
 """
 
 from __future__ import annotations
@@ -17,3 +19,18 @@ YADE_TABLES = TABLES / "yade"
 PLANS = TABLES / "plans"
 TEMPLATES = ROOT / "yade_templates"
 EXAMPLES = ROOT / "examples"
+
+FIT_TO = Path("tables") / "yade"  # slt fit's default output, relative to the working directory
+NAMES = ("paper", "yade")
+
+
+def table_set(name_or_path: str | Path) -> Path:
+    """The folder of a table set: ``paper`` is the paper's tables shipped with slt; ``yade`` is
+    ``./tables/yade`` when the working directory has one (what ``slt fit`` writes there), else the
+    YADE tables shipped with slt; anything else is a folder, relative to the working directory."""
+    text = str(name_or_path)
+    if text == "paper":
+        return PAPER_TABLES
+    if text == "yade":
+        return FIT_TO.resolve() if FIT_TO.is_dir() else YADE_TABLES
+    return Path(text).expanduser().resolve()

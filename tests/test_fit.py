@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from slt_cli import lookup
+from slt_cli import lookup, paths
 from slt_cli.cli import cli
 from slt_cli.plans import fit, results, synthetic
 
@@ -117,7 +117,7 @@ def test_cli_fit_writes_tables_in_the_paper_layout(tmp_path):
     assert "wrote" in res.output and "table08.csv" in res.output
     names = sorted(p.name for p in to.glob("*.csv"))
     assert names == ["table07.csv", "table08.csv", "table10.csv", "table11.csv", "table13.csv"]
-    paper_cols = next(csv.reader(open(lookup.PAPER_TABLES / "table08.csv")))
+    paper_cols = next(csv.reader(open(paths.PAPER_TABLES / "table08.csv")))
     cols = next(csv.reader(open(to / "table08.csv")))
     assert cols[:len(paper_cols)] == paper_cols and "n_runs" in cols
     row = next(csv.DictReader(open(to / "table08.csv")))
@@ -165,3 +165,19 @@ def test_cli_fit_figures(tmp_path):
     for plan, name in (("H", "fig15_tanphi_vs_mu.png"), ("C", "fig10_fc_vs_min_strength.png")):
         png = out / "plans" / plan / "figures" / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+
+
+def test_cli_fit_summarises_notes_one_line_per_plan(tmp_path):
+    out = tmp_path / "out"
+    frame = synthetic.results_frame("A", noise=NOISE)
+    frame.loc[frame.sigma_cn_MPa > 1, "status"] = "failed"  # most geometries cannot be fitted
+    path = results.results_path("A", out)
+    path.parent.mkdir(parents=True)
+    frame.to_csv(path, index=False)
+    args = ["fit", "A", "--out", str(out), "--to", str(tmp_path / "t"), "--no-figures"]
+    short = CliRunner().invoke(cli, args)
+    full = CliRunner().invoke(cli, args + ["--verbose"])
+    assert short.exit_code == 0 and full.exit_code == 0, short.output
+    n_full = full.output.count("note: plan A")
+    assert n_full > 10 and short.output.count("note: plan A") == 1
+    assert f"and {n_full - 1} more notes for plan A; --verbose" in short.output

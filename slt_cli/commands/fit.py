@@ -35,19 +35,20 @@ def _frame(plan: str, out_dir: Path, profile: str | None, seed: int):
 @click.argument("spec", metavar="SPEC")
 @out_option("Output folder of run-plan (runs/ and plans/<PLAN>/results.csv).")
 @click.option("--to", "to_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Where the fitted tables go (default: tables/yade).")
+              help="Where the fitted tables go [default: ./tables/yade of the working directory, never the install].")
 @profile_option(None, "Profile the plans ran at (default: the one whose runs are there).")
 @seed_option(help="Packing seed the plans ran with.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
-@json_option("Print what was fitted and written as JSON.")
-def fit(spec, out_dir, to_dir, profile, seed, no_figures, as_json):
+@click.option("--verbose", "-v", is_flag=True, help="Print every note (skipped fits), not one line per plan.")
+@json_option("Print what was fitted and written as JSON (every note).")
+def fit(spec, out_dir, to_dir, profile, seed, no_figures, verbose, as_json):
     """Fit the paper's coefficients (tables 4-13) to the results of plans SPEC (A, A..I, A,C,F, BR)."""
-    from ..paths import YADE_TABLES
+    from ..paths import FIT_TO
     from ..plans import definitions, figures
     from ..plans import fit as fitmod
 
     plans = definitions.parse_spec(spec)
-    to_dir = Path(to_dir) if to_dir is not None else YADE_TABLES
+    to_dir = Path(to_dir) if to_dir is not None else FIT_TO
     report = {"out": str(out_dir), "to": str(to_dir), "plans": {}, "files": {}, "notes": []}
     fitted = []
     for plan in plans:
@@ -65,7 +66,8 @@ def fit(spec, out_dir, to_dir, profile, seed, no_figures, as_json):
             table.to_csv(plan_dir / f"{name}.csv", index=False)
         figs = [] if no_figures else [str(p) for p in figures.figures(plan, frame, result, plan_dir / "figures")]
         report["plans"][plan] = {"runs": int(len(frame)), "ok": int((frame["status"] == "ok").sum()),
-                                 "table": how, "cells": len(result.cells), "figures": figs}
+                                 "table": how, "cells": len(result.cells), "figures": figs,
+                                 "notes": list(result.notes)}
         report["notes"].extend(result.notes)
         fitted.append(result)
     if all(not i["runs"] for i in report["plans"].values()):
@@ -85,5 +87,18 @@ def fit(spec, out_dir, to_dir, profile, seed, no_figures, as_json):
                        f"{len(info['figures'])} figures")
     for name, path in report["files"].items():
         click.echo(f"wrote {path}")
-    for line in report["notes"]:
+    for line in report["notes"] if verbose else summarised_notes(report):
         click.echo(f"note: {line}")
+
+
+def summarised_notes(report: dict) -> list[str]:
+    """One line per plan (its first note and how many more) and the notes of no plan; --verbose has all."""
+    per_plan = {n for info in report["plans"].values() for n in info.get("notes", [])}
+    lines = []
+    for plan, info in report["plans"].items():
+        notes = info.get("notes", [])
+        if len(notes) == 1:
+            lines.append(notes[0])
+        elif notes:
+            lines.append(f"{notes[0]} (and {len(notes) - 1} more notes for plan {plan}; --verbose lists them)")
+    return lines + [n for n in report["notes"] if n not in per_plan]

@@ -21,12 +21,12 @@ def load_set(name_or_path) -> tuple[str, "object"]:
     """A table set as one DataFrame (coefficient files only), named as the user gave it."""
     import pandas as pd
 
-    from ..lookup import NAMED_SETS
+    from ..paths import table_set
 
     text = str(name_or_path)
-    folder = Path(NAMED_SETS.get(text, text))
+    folder = table_set(text)
     if not folder.is_dir():
-        hint = " (`slt fit SPEC` writes it)" if text == "yade" else ""
+        hint = " (`slt fit SPEC` writes ./tables/yade)" if text == "yade" else ""
         raise TableError(f"table set {text!r}: no such folder {folder}{hint}; give 'paper', 'yade' or a folder")
     frames = []
     for path in sorted(folder.glob("*.csv")):
