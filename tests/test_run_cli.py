@@ -63,6 +63,16 @@ def test_human_output_in_mpa_and_gpa(fake_run):
     assert "374 disks" in r.output and "coordination 4.00" in r.output and "result: " in r.output
 
 
+def test_elastic_only_fc_is_printed_as_a_lower_bound(fake_run, monkeypatch):
+    from slt_cli.engine import parse
+    real = parse.macro_properties
+    monkeypatch.setattr(parse, "macro_properties", lambda p: {**real(p), "fc_is_lower_bound": True})
+    r = CliRunner().invoke(cli, ["run", "ucs", "--elastic-only"])
+    assert r.exit_code == 0, r.output
+    assert fake_run.calls[0][0]["loading"]["elastic_only"] == 1.0
+    assert "fc >= 29 MPa (lower bound" in r.output
+
+
 def test_json_output_is_si_and_names_the_file(fake_run):
     r = CliRunner().invoke(cli, ["run", "ucs", "--json"])
     d = json.loads(r.output)

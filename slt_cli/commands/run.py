@@ -82,7 +82,10 @@ def human(props: dict) -> str:
     if kind in ("tension", "brazilian"):
         parts.append(f"sigma_t {fmt_mpa(props['sigma_t'])}")
     elif kind == "ucs":
-        parts.append(f"fc {fmt_mpa(props['fc'])}")
+        if props.get("fc_is_lower_bound"):  # stopped at first damage: the peak was never reached
+            parts.append(f"fc >= {fmt_mpa(props['fc'])} (lower bound: elastic-only run, stopped at first damage)")
+        else:
+            parts.append(f"fc {fmt_mpa(props['fc'])}")
         parts.append(f"E {fmt_gpa(props['E'])}" if math.isfinite(props["E"]) else "E n/a")
         parts.append(f"nu {props['nu']:.3f}" if math.isfinite(props["nu"]) else "nu n/a")
     elif kind == "shear":
@@ -98,7 +101,7 @@ def human(props: dict) -> str:
 @click.command("run")
 @click.argument("test", type=click.Choice(scenes.TESTS))
 @_options
-@click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage)")
+@click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage); fc is then a lower bound")
 @profile_option()
 @seed_option()
 @out_option()
