@@ -24,6 +24,7 @@ COMMANDS = {
     "fit": "slt_cli.commands.fit:fit",
     "compare": "slt_cli.commands.compare:compare",
     "doctor": "slt_cli.commands.doctor:doctor",
+    "export": "slt_cli.commands.export:export",
 }
 
 

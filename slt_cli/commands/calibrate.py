@@ -15,6 +15,7 @@ from pathlib import Path
 
 import click
 
+from .. import export
 from ..options import PROFILES, json_option, out_option, profile_option, seed_option, timeout_option, workers_option
 
 EXIT_INTERRUPTED = 130
@@ -134,6 +135,7 @@ def write_report(doc: dict, report_dir: Path, analytic_text: str) -> dict:
     paths = {"dir": str(report_dir), "md": str(report_dir / "report.md"), "json": str(report_dir / "report.json"),
              "figure": str(png) if png else None}
     doc["report"] = paths
+    doc["export"] = export.report_files(doc, report_dir)  # micro.json, final_set_yade.py, PFC2D listing
     _write(report_dir / "report.json", json.dumps(doc, indent=2, default=str) + "\n")
     _write(report_dir / "report.md", markdown.render(doc, analytic_text) + "\n")
     return paths

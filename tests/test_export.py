@@ -1,0 +1,154 @@
+"""Export of a calibration: micro.json, final_set_yade.py (self-contained, packing embedded), PFC2D listing."""
+
+from __future__ import annotations
+
+import ast
+import json
+import re
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from slt_cli import export
+from slt_cli.cli import cli
+from slt_cli.engine import runner, scenes
+
+from fake_yade.fixtures import fake_yade  # noqa: F401
+
+MICRO = {"rmin": 2e-4, "ratio": 2.0, "sigma_cn": 11.454e6, "tau_cs": 22.908e6, "kk": 2.1718, "E_c": 13.135e9,
+         "mu": 1.7}
+
+
+def _packing(path, n=40, seed=3):
+    rng = np.random.default_rng(seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(path, "w") as f:
+        for k, v in (("x", rng.random(n) * 0.01), ("y", rng.random(n) * 0.01), ("r", 2e-4 + rng.random(n) * 2e-4)):
+            f.create_dataset("disks/" + k, data=v)
+        f.attrs.update(status="ok", width=0.01, height=0.01, porosity=0.16, coordination=4.0, n_disks=n, seed=1,
+                       E_gen=1e9, stress=1e5, run_key="pk")
+
+
+def rendered_run(tmp_path, simulated=None):
+    """A report doc whose final set's UCS run folder holds the real rendered script (not run)."""
+    spec = scenes.test_spec("ucs", MICRO, profile="smoke", seed=1)
+    out = tmp_path / "out"
+    planned = runner.plan_run(spec)
+    folder = planned.folder(out)
+    folder.mkdir(parents=True)
+    (folder / "script.py").write_text(runner._render(planned, out, None))
+    _packing(planned.packing.result_path(out))
+    with h5py.File(folder / "result.h5", "w") as f:
+        f.attrs.update(status="ok", kind="ucs", spec=json.dumps(planned.spec), yade_version="2023.02a",
+                       template_hash=planned.template_hash)
+        f.create_group("specimen").attrs.update(n_disks=40, n_bonds=70, width=0.01, height=0.01)
+    simulated = simulated or {"sigma_t": 5.95e6, "fc": 23.7e6, "E": 8.7e9, "nu": 0.24}
+    doc = {"name": "sandstone", "converged": False, "tables": "paper",
+           "settings": {"profile": "smoke", "seed": 1, "out": str(out)},
+           "final": {"set": "adjusted1", "micro": MICRO, "simulated": simulated},
+           "runs": [{"set": "adjusted1", "test": "brazilian", "status": "ok", "path": "elsewhere/result.h5"},
+                    {"set": "adjusted1", "test": "ucs", "status": "ok", "path": str(folder / "result.h5")}]}
+    return doc, planned.packing.result_path(out)
+
+
+def test_micro_json_is_si_with_units_and_the_engine_version(tmp_path):
+    doc, _ = rendered_run(tmp_path)
+    m = export.micro_doc(doc)
+    p = m["parameters"]
+    assert p["E_c"] == {"value": 13.135e9, "unit": "Pa", "meaning": p["E_c"]["meaning"]}
+    assert p["rmax"]["value"] == pytest.approx(4e-4) and p["rmin"]["unit"] == "m" and p["kk"]["unit"] == "1"
+    assert p["porosity"]["value"] == 0.16 and p["density"]["unit"] == "kg/m^3"
+    assert m["engine"] == {"name": "YADE", "version": "2023.02a", "template_hash": m["engine"]["template_hash"]}
+    assert m["simulated"]["fc"] == {"value": 23.7e6, "unit": "Pa"} and m["ucs_specimen"]["n_disks"] == 40
+
+
+def test_yade_script_embeds_the_packing_exactly_and_writes_beside_itself(tmp_path):
+    doc, packing = rendered_run(tmp_path)
+    text = export.yade_script(doc)
+    compile(text, "final_set_yade.py", "exec")
+    assert not re.search(r"^\s*(import|from)\s+slt", text, re.M)  # no slt import: runs without slt
+    assert str(tmp_path) not in text  # no path of this machine: the packing is in the file
+    block = text[text.index("EMBEDDED_PACKING = "):text.index("\n\n\ndef _embedded_packing_file")]
+    embedded = ast.literal_eval(block.split(" = ", 1)[1])
+    with h5py.File(packing) as f:
+        for k in ("x", "y", "r"):
+            assert np.array_equal(np.asarray(embedded[k]), f["disks/" + k][...])  # bit for bit
+        assert embedded["attrs"]["E_gen"] == 1e9 and embedded["attrs"]["n_disks"] == 40
+    assert re.search(r"^OUTPUT = os.path.join\(os.path.dirname\(os.path.abspath\(__file__\)\), 'final_set_ucs.h5'\)$",
+                     text, re.M)
+    assert "REPORT = {'fc': 23700000.0, 'E': 8700000000.0}" in text
+    assert "def elastic_window(" in text and text.count("\nPACKING = ") == 1
+
+
+def test_pfc2d_listing_maps_the_cbm_to_linearcbond(tmp_path):
+    doc, _ = rendered_run(tmp_path)
+    text = export.pfc2d_listing(doc)
+    assert "NOT TESTED IN PFC" in text
+    assert "model linearcbond method deformability emod 1.3135e+10 kratio 2.1718" in text
+    assert "cb_strength tensile 11454000 shear 22908000" in text and "property fric 1.7" in text
+
+
+def test_cli_export_each_target_and_errors(tmp_path):
+    doc, _ = rendered_run(tmp_path)
+    report = tmp_path / "rep" / "report.json"
+    report.parent.mkdir()
+    report.write_text(json.dumps(doc))
+    res = CliRunner().invoke(cli, ["export", str(report), "--to", "json", "--to", "pfc2d", "--out", str(tmp_path / "x")])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in (tmp_path / "x").iterdir()) == ["final_set_pfc2d.txt", "micro.json"]
+    res = CliRunner().invoke(cli, ["export", str(report), "--to", "yade"])
+    assert res.exit_code == 0 and (report.parent / "final_set_yade.py").is_file()
+    for bad, words in ((tmp_path / "none.json", "no such report"), (tmp_path / "x" / "micro.json", "not a report")):
+        res = CliRunner().invoke(cli, ["export", str(bad)])
+        assert res.exit_code == 2 and words in res.output and res.output.count("\n") == 1, res.output
+
+
+def test_the_report_hook_writes_what_it_can_and_says_why_not(tmp_path):
+    doc, _ = rendered_run(tmp_path)
+    doc["runs"] = doc["runs"][:1]  # the UCS run is not where the report says
+    got = export.report_files(doc, tmp_path / "rep")
+    assert got["files"] == {"json": "micro.json", "pfc2d": "final_set_pfc2d.txt"}
+    assert "rerun slt calibrate" in got["skipped"]["yade"]
+    assert export.report_files({"final": None}, tmp_path / "none")["files"] == {}
+
+
+@pytest.mark.yade
+@pytest.mark.timeout(300)
+def test_final_set_yade_py_run_by_hand_reproduces_fc_and_E(tmp_path):
+    """The acceptance check: the exported script under Debian's interpreter, without slt, gives the run's
+    fc and E (same packing, same script: within 2%, in fact identical)."""
+    from yade_helpers import run_test, yade_or_skip
+    profile = yade_or_skip()
+    result, props = run_test(tmp_path / "out", "ucs", micro=MICRO)
+    assert props["status"] == "ok"
+    doc = {"name": "t", "settings": {"profile": "smoke", "seed": 1},
+           "final": {"set": "s", "micro": MICRO, "simulated": {"fc": props["fc"], "E": props["E"]}},
+           "runs": [{"set": "s", "test": "ucs", "status": "ok", "path": str(result.path)}]}
+    made = export.write(doc, tmp_path / "rep", ("yade",))
+    env = profile.env()  # Debian's interpreter, YADE's py folder, one thread, nothing of the venv
+    proc = subprocess.run(profile.command(made["yade"].name), cwd=made["yade"].parent, env=env,
+                          capture_output=True, text=True, timeout=280)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    line = next(s for s in proc.stdout.splitlines() if s.startswith("final set UCS:"))
+    fc, e = (float(v) for v in re.findall(r"fc ([\d.]+) MPa .* E ([\d.]+) GPa", line)[0])
+    assert fc == pytest.approx(props["fc"] / 1e6, rel=0.02) and e == pytest.approx(props["E"] / 1e9, rel=0.02)
+    assert (tmp_path / "rep" / "final_set_ucs.h5").is_file()
+
+
+def test_calibrate_writes_the_export_files_into_its_report_folder(fake_yade, tmp_path):  # noqa: F811
+    from fake_yade.fixtures import TEMPLATE_ROOT
+    from slt_cli.paths import EXAMPLES
+    res = CliRunner().invoke(cli, ["calibrate", str(EXAMPLES / "sandstone.yaml"), "--profile", "smoke",
+                                   "--max-iter", "1", "--out", str(tmp_path / "out"), "--json",
+                                   "--template-root", TEMPLATE_ROOT])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    folder = tmp_path / "out" / "calibrate" / "sandstone"
+    assert (folder / "micro.json").is_file() and (folder / "final_set_pfc2d.txt").is_file()
+    micro = json.loads((folder / "micro.json").read_text())
+    assert micro["parameters"]["sigma_cn"]["value"] == doc["final"]["micro"]["sigma_cn"]
+    # the fake YADE's scripts are not YADE scripts: the YADE export says why it is missing
+    assert "yade" in doc["export"]["skipped"] and doc["export"]["files"]["json"] == "micro.json"
