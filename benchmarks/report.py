@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from slt_cli.engine.scenes import TRANSITS_TO_PEAK
+
 from .extrapolate import fmt_duration
 
 M, X = "measured", "extrapolated"
@@ -242,7 +244,7 @@ def accuracy_section(data: dict) -> list[str]:
            "σcn 20 MPa, τcs 50 MPa, kk 3.5, E_c 10 GPa, μ 1.7, Rmin 0.2 mm, Rmax/Rmin 1.67, porosity 0.16. "
            "fc = peak stress; E secant 20–50 % of the peak; ν from the bulk strains (docs: engine/parse.py). "
            "Rate ×k multiplies the loading rate (`numerics.rate_factor`; 1 = the quasi-static default of "
-           "60 wave transits to the estimated peak). Seeds at smoke show the scatter of small specimens: "
+           f"{TRANSITS_TO_PEAK:g} wave transits to the estimated peak, scenes.TRANSITS_TO_PEAK). Seeds at smoke show the scatter of small specimens: "
            "a profile's accuracy is its difference from the larger specimen, to be read against that scatter. "
            "Times are CPU seconds of the test run (the packing's separately).", ""]
     out += _table(["profile", "seed", "rate ×", "disks", "status", "fc MPa", "E GPa", "ν", "steps",
