@@ -84,10 +84,13 @@ def _attrs(result: Path | None) -> tuple[dict, dict]:
         return {}, {}
     import h5py
     with h5py.File(result, "r") as f:
-        def plain(attrs):
-            return {k: (v.decode() if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v)
-                    for k, v in attrs.items()}
-        return plain(f.attrs), plain(f["specimen"].attrs) if "specimen" in f else {}
+        return _plain(f.attrs), _plain(f["specimen"].attrs) if "specimen" in f else {}
+
+
+def _plain(attrs) -> dict:
+    """HDF5 attributes as Python values (str, int, float)."""
+    return {k: (v.decode() if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v)
+            for k, v in attrs.items()}
 
 
 # --- micro.json ---------------------------------------------------------------------------
@@ -195,8 +198,7 @@ def _packing_literal(path: Path) -> tuple[str, int]:
     import h5py
     with h5py.File(path, "r") as f:
         disks = {k: [float(v) for v in f["disks/" + k][...]] for k in ("x", "y", "r")}
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v.item() if hasattr(v, "item") else v)
-                 for k, v in f.attrs.items()}
+        attrs = _plain(f.attrs)
     lines = ["{"]
     for k, vals in disks.items():
         lines.append(f"    {k!r}: [")
