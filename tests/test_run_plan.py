@@ -195,8 +195,35 @@ def test_retries_option_relaunches_crashed_runs(fake_yade, plan, tmp_path):  # n
 def test_cost_model_prefers_measured_medians():
     model = costs.CostModel({("ucs", "fast"): [10.0, 30.0, 20.0]})
     assert model.cost("ucs", "fast") == (20.0, "measured")
-    assert model.cost("ucs", "paper") == (costs.DEFAULT_COST["ucs"]["paper"], "default")
-    assert model.cost("nonesuch", "fast") == (costs.FALLBACK_COST, "default")
+    assert model.cost("ucs", "paper") == (costs.DEFAULT_COST["ucs"]["paper"], "guessed")
+    assert model.cost("nonesuch", "fast") == (costs.FALLBACK_COST, "guessed")
+
+
+def test_packing_costs_scale_per_disk_and_never_claim_another_size_measured():
+    from slt_cli.engine import scenes
+    small = scenes.packing_spec(scenes.test_spec("ucs", profile="smoke"))
+    big = scenes.packing_spec(scenes.test_spec("ucs", profile="fast"))
+    n_small, n_big = costs.packing_disks(small), costs.packing_disks(big)
+    assert 300 < n_small < 500 and n_big > 4 * n_small
+    model = costs.CostModel({("packing", costs.PER_DISK): [1.4 / n_small]})
+    seconds, how = model.packing_cost(big, "fast")
+    assert seconds == pytest.approx(1.4 * n_big / n_small) and how == "scaled per disk from 1 measured packing"
+    assert costs.CostModel().packing_cost(big, "fast") == (costs.DEFAULT_COST["packing"]["fast"], "guessed")
+
+
+def test_dry_run_counts_runs_shared_by_plans_once(fake_yade, monkeypatch, tmp_path):  # noqa: F811
+    items = small_plan(n=3)
+    both = items + [("U", items[0][1]), ("U", items[1][1])]  # plan U shares two runs with plan T
+    monkeypatch.setattr(rp, "expand_spec", lambda spec_str, profile, seed: list(both))
+    res = invoke("--dry-run", "--out", str(tmp_path / "out"))
+    assert res.exit_code == 0, res.output
+    assert "plan T: 3 runs" in res.output and "plan U: 2 runs" in res.output
+    assert "total: 3 distinct runs (5 plan entries; plans share 2), 0 done, 3 to run" in res.output
+    assert "(guessed)" in res.output and "default" not in res.output
+    doc = json.loads(invoke("--dry-run", "--json", "--out", str(tmp_path / "out")).output)
+    assert doc["total"] == 3 and doc["entries"] == 5 and len(doc["runs"]) == 5
+    assert doc["estimated_seconds"] == pytest.approx(costs.default_cost("packing", "smoke")
+                                                     + 2 * costs.default_cost("tension", "smoke"))
 
 
 def test_estimate_spreads_runs_over_workers():

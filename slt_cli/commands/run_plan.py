@@ -68,26 +68,31 @@ def plan_table(items, out_dir: Path, template_root=None) -> list[dict]:
                      "packing_key": planned.packing.key if planned.packing else None,
                      "packing_done": (planned.packing is None
                                       or planned.packing.result_path(out_dir).exists()),
-                     "packing_class": (costs.cost_class(planned.packing.spec)[1]
-                                       if planned.packing else None)})
+                     "packing_spec": planned.packing.spec if planned.packing else None})
     return rows
+
+
+def distinct(rows: list[dict]) -> list[dict]:
+    """One row per run key: plans share runs (the same spec in two plans is one run)."""
+    return list({r["key"]: r for r in rows}.values())
 
 
 def estimate(rows: list[dict], out_dir: Path, workers: int) -> dict:
     model = costs.CostModel.from_out_dir(out_dir)
     run_costs, basis = [], {}
-    for r in rows:
+    for r in distinct(rows):
         if not r["done"]:
             c, how = model.cost(r["kind"], r["profile"])
             run_costs.append(c)
             basis[f"{r['kind']}/{r['profile']}"] = {"seconds": c, "from": how}
     packs = {r["packing_key"]: r for r in rows if r["packing_key"] and not r["packing_done"]}
-    pack_costs = []
+    pack_costs, per_profile = [], {}
     for r in packs.values():
-        c, how = model.cost("packing", r["packing_class"], default_profile=r["profile"])
+        c, how = model.packing_cost(r["packing_spec"], r["profile"])
         pack_costs.append(c)
-        label = r["packing_class"] or r["profile"]
-        basis[f"packing/{label}"] = {"seconds": c, "from": how}
+        per_profile.setdefault(r["profile"], ([], how))[0].append(c)
+    for profile, (cs, how) in per_profile.items():
+        basis[f"packing/{profile}"] = {"seconds": sum(cs) / len(cs), "from": how + (" (mean)" if len(set(cs)) > 1 else "")}
     # Packings are built first, then the tests: two phases, each spread over the workers.
     seconds = costs.estimate_seconds(pack_costs, workers) + costs.estimate_seconds(run_costs, workers)
     return {"estimated_seconds": seconds, "packings_to_generate": len(packs), "cost_basis": basis}
@@ -101,8 +106,10 @@ def _print_dry_run(spec_str, rows, est, workers, out_dir):
         c["done"] += r["done"]
     for plan, c in by_plan.items():
         click.echo(f"plan {plan}: {c['runs']} runs, {c['done']} done, {c['runs'] - c['done']} to run")
-    done = sum(r["done"] for r in rows)
-    click.echo(f"total: {len(rows)} runs, {done} done, {len(rows) - done} to run, "
+    runs = distinct(rows)
+    done = sum(r["done"] for r in runs)
+    shared = f" ({len(rows)} plan entries; plans share {len(rows) - len(runs)})" if len(rows) > len(runs) else ""
+    click.echo(f"total: {len(runs)} distinct runs{shared}, {done} done, {len(runs) - done} to run, "
                f"{est['packings_to_generate']} packings to generate, in {out_dir}")
     basis = ", ".join(f"{k} {v['seconds']:.0f} s ({v['from']})" for k, v in sorted(est["cost_basis"].items()))
     click.echo(f"estimated time: {_fmt_seconds(est['estimated_seconds'])} on {workers} workers"
@@ -145,8 +152,8 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
         est = estimate(rows, out_dir, workers)
         if as_json:
             click.echo(json.dumps({"spec": spec, "profile": profile, "out": str(out_dir),
-                                   "workers": workers, "total": len(rows),
-                                   "done": sum(r["done"] for r in rows), **est,
+                                   "workers": workers, "total": len(distinct(rows)), "entries": len(rows),
+                                   "done": sum(r["done"] for r in distinct(rows)), **est,
                                    "runs": [{k: r[k] for k in ("plan", "key", "kind", "params", "done")}
                                             for r in rows]}, indent=1))
         else:
