@@ -1,7 +1,9 @@
 """Figures in the spirit of the paper's figures 10-15, one small PNG per relation (matplotlib, Agg).
 
 Each function takes a plan's results table (and its fit) and writes into ``folder``; it returns the
-files it wrote.  Runs that are not ``ok`` are left out; an empty selection writes nothing.
+files it wrote.  Runs that are not ``ok`` are left out; an empty selection writes nothing.  Every
+figure names its profile (and seed) in its title and its units on its axes (dimensionless: "-"),
+in fonts readable at the saved size (``STYLE``).
 """
 
 from __future__ import annotations
@@ -13,22 +15,49 @@ import numpy as np
 from . import fit as fitmod
 
 
+STYLE = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.fontsize": 8,
+         "xtick.labelsize": 9, "ytick.labelsize": 9}
+
+
 def _plt():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    plt.rcParams.update(STYLE)
     return plt
+
+
+def _made_at(frame) -> str:
+    """'profile fast, seed 1' from the results table (the runs the figure shows)."""
+    parts = []
+    for col in ("profile", "seed"):
+        if col in frame.columns:
+            vals = sorted({str(v) for v in frame[col].dropna()})
+            if vals:
+                parts.append(f"{col} {'/'.join(vals)}")
+    return ", ".join(parts) or "profile unknown"
 
 
 def _save(fig, folder: Path, name: str, out: list[Path]) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / name
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    fig.savefig(path, dpi=110, bbox_inches="tight", bbox_extra_artists=legends)  # legends placed outside too
     _plt().close(fig)
     out.append(path)
+
+
+def _legend(ax) -> None:
+    """A few entries inside the axes; many beside them, so that they never hide the data."""
+    n = len(ax.get_legend_handles_labels()[0])
+    if n <= 6:
+        ax.legend()
+    else:
+        leg = ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, ncol=1 if n <= 16 else 2)
+        leg.set_in_layout(False)  # tight_layout keeps the axes' size; savefig's "tight" box takes the legend
 
 
 def _scatter_by(ax, frame, x, y, by, fmt="{}"):
@@ -44,6 +73,7 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
     ok = frame[frame["status"] == "ok"]
     if len(ok) == 0:
         return out
+    at = _made_at(ok)
     if plan in ("A", "BR"):
         coef = "K_D" if plan == "A" else "K_B"
         cells = [c for c in result.cells if c.coefficient == coef]
@@ -52,27 +82,27 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
             for rmin in sorted({c.rmin_mm for c in cells}):
                 cs = sorted((c for c in cells if c.rmin_mm == rmin), key=lambda c: c.ratio)
                 ax.plot([c.ratio for c in cs], [c.value for c in cs], "o-", ms=4, label=f"Rmin {rmin:g} mm")
-            ax.set(xlabel="Rmax/Rmin", ylabel=coef, title=f"plan {plan}: {coef} (table 4)")
-            ax.legend(fontsize=6)
+            ax.set(xlabel="Rmax/Rmin (-)", ylabel=f"{coef} (-)", title=f"plan {plan}: {coef} (table 4), {at}")
+            _legend(ax)
             _save(fig, folder, f"{coef}_vs_ratio.png", out)
     elif plan == "B":
         g = ok.assign(K_D=ok["sigma_t_MPa"] / (ok["sigma_cn_MPa"] / (1 + ok["ratio"])))
         g = g.groupby(["rmin_mm", "ratio", "kk"], as_index=False)["K_D"].mean()
         fig, ax = plt.subplots(figsize=(5, 3.6))
-        _scatter_by(ax, g, "kk", "K_D", ["rmin_mm", "ratio"], "Rmin {:g}, ratio {:g}")
-        ax.set(xlabel="kn/ks", ylabel="sigma_t / (sigma_cn RR)", title="plan B: K_D vs kk (eq. 9)")
-        ax.legend(fontsize=5, ncol=2)
+        _scatter_by(ax, g, "kk", "K_D", ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
+        ax.set(xlabel="kk = kn/ks (-)", ylabel="K_D = σt / (σcn RR) (-)", title=f"plan B: K_D vs kk (eq. 9), {at}")
+        _legend(ax)
         _save(fig, folder, "KD_vs_kk.png", out)
     elif plan == "C":
         fig, ax = plt.subplots(figsize=(5, 3.6))
         m = np.minimum(ok["sigma_cn_MPa"], ok["tau_cs_MPa"])
         sc = ax.scatter(m, ok["fc_MPa"], c=np.log10(ok["tau_cs_MPa"] / ok["sigma_cn_MPa"]), cmap="viridis")
-        fig.colorbar(sc, label="log10 tau_cs/sigma_cn")
-        ax.set(xlabel="min(sigma_cn, tau_cs) / MPa", ylabel="fc / MPa", title="plan C: fc (fig. 10)")
+        fig.colorbar(sc, label="log10(τcs/σcn) (-)")
+        ax.set(xlabel="min(σcn, τcs) (MPa)", ylabel="fc (MPa)", title=f"plan C: fc (fig. 10), {at}")
         _save(fig, folder, "fig10_fc_vs_min_strength.png", out)
     elif plan == "D":
-        for y, name, label in (("fc_MPa", "fig11_fc_vs_kk.png", "fc / MPa"),
-                               ("E_GPa", "E_vs_kk.png", "E / GPa"), ("nu", "nu_vs_kk.png", "nu")):
+        for y, name, label in (("fc_MPa", "fig11_fc_vs_kk.png", "fc (MPa)"),
+                               ("E_GPa", "E_vs_kk.png", "E (GPa)"), ("nu", "nu_vs_kk.png", "ν (-)")):
             sel = ok[np.isfinite(ok[y].astype(float))]
             if len(sel) == 0:
                 continue
@@ -85,23 +115,24 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
             one = sel[(sel.rmin_mm == rmin) & (sel.ratio == ratio)]
             for sr, g in one.groupby("strength_ratio"):
                 g = g.sort_values("kk")
-                ax.plot(g["kk"], g[y], "o-", ms=4, label=f"tau_cs/sigma_cn = {sr:g}")
-            ax.set(xlabel="kn/ks", ylabel=label, title=f"plan D: {label} vs kk (Rmin {rmin:g} mm, ratio {ratio:g})")
-            ax.legend(fontsize=6)
+                ax.plot(g["kk"], g[y], "o-", ms=4, label=f"τcs/σcn = {sr:g}")
+            ax.set(xlabel="kk = kn/ks (-)", ylabel=label,
+                   title=f"plan D: Rmin {rmin:g} mm, Rmax/Rmin {ratio:g}, {at}")
+            _legend(ax)
             _save(fig, folder, name, out)
     elif plan == "E":
         fig, ax = plt.subplots(figsize=(5, 3.6))
-        _scatter_by(ax, ok, "mu", "fc_MPa", ["rmin_mm", "ratio"], "Rmin {:g}, ratio {:g}")
-        ax.set(xlabel="mu", ylabel="fc / MPa", title="plan E: fc vs mu (fig. 12a)")
-        ax.legend(fontsize=6)
+        _scatter_by(ax, ok, "mu", "fc_MPa", ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
+        ax.set(xlabel="μ (-)", ylabel="fc (MPa)", title=f"plan E: fc vs μ (fig. 12a), {at}")
+        _legend(ax)
         _save(fig, folder, "fig12a_fc_vs_mu.png", out)
     elif plan == "F":
-        for y, name, label in (("fc_MPa", "fig12b_fc_vs_Ec.png", "fc / MPa"),
-                               ("E_GPa", "fig13a_E_vs_Ec.png", "E / GPa"), ("nu", "fig13b_nu_vs_Ec.png", "nu")):
+        for y, name, label in (("fc_MPa", "fig12b_fc_vs_Ec.png", "fc (MPa)"),
+                               ("E_GPa", "fig13a_E_vs_Ec.png", "E (GPa)"), ("nu", "fig13b_nu_vs_Ec.png", "ν (-)")):
             fig, ax = plt.subplots(figsize=(5, 3.6))
-            _scatter_by(ax, ok, "E_c_GPa", y, ["rmin_mm", "ratio"], "Rmin {:g}, ratio {:g}")
-            ax.set(xlabel="E_c / GPa", ylabel=label, title=f"plan F: {label} vs E_c")
-            ax.legend(fontsize=5, ncol=2)
+            _scatter_by(ax, ok, "E_c_GPa", y, ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
+            ax.set(xlabel="E_c (GPa)", ylabel=label, title=f"plan F: vs E_c, {at}")
+            _legend(ax)
             _save(fig, folder, name, out)
     elif plan in ("G", "H", "I"):
         env = result.extra.get("mohr_coulomb")
@@ -111,7 +142,7 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
         fig, ax = plt.subplots(figsize=(5, 3.6))
         if plan == "G":
             ax.scatter(np.minimum(env["sigma_cn_MPa"], env["tau_cs_MPa"]), env["c_MPa"])
-            ax.set(xlabel="min(sigma_cn, tau_cs) / MPa", ylabel="c / MPa", title="plan G: cohesion (fig. 14)")
+            ax.set(xlabel="min(σcn, τcs) (MPa)", ylabel="c (MPa)", title=f"plan G: cohesion (fig. 14), {at}")
             _save(fig, folder, "fig14_c_vs_min_strength.png", out)
         elif plan == "H":
             env = env.sort_values("mu")
@@ -120,14 +151,18 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
             if {"b_s", "c_s", "d_s"} <= set(cells):
                 mu = np.linspace(env["mu"].min(), env["mu"].max(), 100)
                 ax.plot(mu, fitmod.eq26(mu, cells["b_s"], cells["c_s"], cells["d_s"]), "-", label="eq. 26 fit")
-            ax.set(xlabel="mu", ylabel="tan(phi)", title="plan H: tan(phi) vs mu (fig. 15)")
-            ax.legend(fontsize=7)
+            ax.set(xlabel="μ (-)", ylabel="tan φ (-)", title=f"plan H: tan φ vs μ (fig. 15), {at}")
+            _legend(ax)
             _save(fig, folder, "fig15_tanphi_vs_mu.png", out)
         else:
+            # c and tan(phi) differ in units: one axis each (left MPa, right dimensionless)
             env = env.sort_values("kk")
-            ax.plot(env["kk"], env["c_MPa"], "o-", label="c / MPa")
-            ax.plot(env["kk"], env["tan_phi"] * 10, "s-", label="10 tan(phi)")
-            ax.set(xlabel="kn/ks", title="plan I: c and tan(phi) vs kk")
-            ax.legend(fontsize=7)
+            lc = ax.plot(env["kk"], env["c_MPa"], "o-", color="C0", label="c")
+            ax.set(xlabel="kk = kn/ks (-)", title=f"plan I: c and tan φ vs kk, {at}")
+            ax.set_ylabel("c (MPa)", color="C0")
+            right = ax.twinx()
+            lt = right.plot(env["kk"], env["tan_phi"], "s--", color="C1", label="tan φ")
+            right.set_ylabel("tan φ (-)", color="C1")
+            ax.legend(lc + lt, [line.get_label() for line in lc + lt])
             _save(fig, folder, "c_tanphi_vs_kk.png", out)
     return out
