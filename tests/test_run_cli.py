@@ -108,3 +108,27 @@ def test_bad_unit_is_an_input_error(fake_run):
     r = CliRunner().invoke(cli, ["run", "ucs", "--ratio", "0.5"])
     assert r.exit_code == 2 and "ratio" in r.output
     assert fake_run.calls == []
+
+
+def test_progress_only_at_a_terminal_and_never_under_json(fake_run, monkeypatch):
+    import io
+
+    from slt_cli import progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    assert not progress.shown(False, io.StringIO()) and not progress.shown(True, Tty())
+    assert progress.shown(False, Tty())
+    seen = []
+    monkeypatch.setattr(progress, "shown", lambda as_json=False, stream=None: not as_json)
+    real = progress.one_run
+    monkeypatch.setattr(progress, "one_run", lambda *a, **k: seen.append(a) or real(*a, **k))
+    r = CliRunner().invoke(cli, ["run", "ucs", "--profile", "smoke"])
+    assert r.exit_code == 0, r.output
+    desc, seconds, how, enabled = seen[0]
+    assert desc == "ucs (smoke)" and enabled and how == "guessed" and seconds > 0
+    assert "ETA" in r.output  # the bar (CliRunner mixes stderr in)
+    r = CliRunner().invoke(cli, ["run", "ucs", "--json"])
+    assert seen[1][3] is False and "ETA" not in r.output

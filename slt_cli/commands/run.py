@@ -74,6 +74,12 @@ def execute(spec, out, timeout):
     return runner.run_one(spec, out, timeout=timeout)
 
 
+def _estimate(spec: dict, out_dir) -> tuple[float, str]:
+    """Seconds the run should take (median of finished runs of its kind and profile, else guessed)."""
+    from ..plans import costs
+    return costs.CostModel.from_out_dir(out_dir).cost(spec["kind"], spec["profile"])
+
+
 def human(props: dict) -> str:
     from ..units import fmt_gpa, fmt_mpa
 
@@ -111,8 +117,13 @@ def run(test, elastic_only, profile, seed, out_dir, timeout, as_json, **values):
     """Run one simulated lab test TEST and print its macro properties."""
     from ..engine.parse import macro_properties
 
+    from .. import progress
+
     spec = build_spec(test, profile, seed, values, elastic_only=elastic_only)
-    result = execute(spec, str(out_dir), timeout)
+    show = progress.shown(as_json)
+    seconds, how = _estimate(spec, out_dir) if show else (0.0, "")
+    with progress.one_run(f"{test} ({profile})", seconds, how, show):
+        result = execute(spec, str(out_dir), timeout)
     if result.status != "ok":
         raise RunError(f"run {result.key} ({test}, profile {profile}) {result.status}: {result.reason}"
                        f" (log: {result.log})")

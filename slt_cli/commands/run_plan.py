@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import signal
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -177,9 +176,8 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
         click.echo(f"{len(rows)} runs in {spec}: {len(rows) - len(todo)} already done, "
                    f"{len(todo)} to run on {workers} workers -> {out_dir}", err=True)
 
-    from tqdm import tqdm
-    bar = tqdm(total=len(todo), file=sys.stderr, unit="run", desc=f"run-plan {spec}",
-               dynamic_ncols=True, disable=not todo)
+    from .. import progress
+    bar = progress.runs_bar(len(todo), f"run-plan {spec}", progress.shown(as_json))
     failures = Counter()
 
     def on_result(outcome):
