@@ -58,9 +58,9 @@ def cli():
     """Calibrate contact-bond micro-parameters of particle rock models (SLT method, YADE)."""
 
 
-def main(argv=None):
+def main(argv=None, obj=None):
     try:
-        cli.main(args=argv, prog_name="slt", standalone_mode=True)
+        cli.main(args=argv, prog_name="slt", standalone_mode=True, obj=obj)
     except KeyboardInterrupt:  # pragma: no cover - interactive
         click.echo("slt: interrupted; finished results are kept", err=True)
         sys.exit(130)

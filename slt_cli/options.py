@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .engine.scenes import PROFILES
+from .engine.kinds import KINDS, PROFILES
 
 DEFAULT_OUT = Path("slt-out")
 DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
@@ -37,6 +37,13 @@ timeout_option = click.option(
 workers_option = click.option(
     "--workers", type=click.IntRange(1), default=DEFAULT_WORKERS, show_default=True,
     help="YADE runs at the same time (one thread each).")
+
+
+def kinds_of(ctx: click.Context):
+    """The registry of test kinds the commands hand the runner: ``KINDS``, or the one a caller put in
+    the Click context object (``cli.main(args, obj={"kinds": ...})``; the tests' fixture kinds)."""
+    obj = ctx.find_root().obj
+    return obj.get("kinds", KINDS) if isinstance(obj, dict) else KINDS
 
 
 def json_option(help: str = "Print JSON (SI units) instead of text."):

@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from slt_cli.cli import cli
 from slt_cli.paths import EXAMPLES
 
-from fake_yade import formulas
+from fake_yade import formulas, scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
 
 SANDSTONE = str(EXAMPLES / "sandstone.yaml")
@@ -40,7 +40,8 @@ def fake(fake_yade):  # noqa: F811
 
 
 def run(*args):
-    return CliRunner().invoke(cli, ["calibrate", *args, "--template-root", TEMPLATE_ROOT])
+    return CliRunner().invoke(cli, ["calibrate", *args, "--template-root", TEMPLATE_ROOT],
+                              obj={"kinds": scene.KINDS})
 
 
 def test_default_mode_converges_on_the_fakes_known_laws(fake, tmp_path):

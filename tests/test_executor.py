@@ -55,7 +55,7 @@ def test_execute_builds_packings_first_and_one_failure_stops_nothing(fake_yade, 
     items = [("T", scene.make_spec("tension", seed=s, sigma_cn=c)) for s in (1, 13) for c in (1e6, 5e6)]
     ex = SyncExecutor()
     seen = []
-    outcomes = execute(items, tmp_path / "out", ex, template_root=TEMPLATE_ROOT, on_result=seen.append)
+    outcomes = execute(items, tmp_path / "out", ex, template_root=TEMPLATE_ROOT, kinds=scene.KINDS, on_result=seen.append)
     names = [name for name, _ in ex.calls]
     assert names == ["ensure_packing"] * 2 + ["run_one"] * 4  # two seeds -> two packings, first
     statuses = sorted((o.spec["seed"], o.result.status) for o in outcomes)
@@ -73,7 +73,7 @@ def test_execute_turns_a_setup_error_into_that_runs_failure(fake_yade, tmp_path,
 
     monkeypatch.setattr(runner, "run_one", flaky)
     items = [("T", scene.make_spec("tension", seed=s)) for s in (1, 2, 3)]
-    outcomes = execute(items, tmp_path / "out", SyncExecutor(), template_root=TEMPLATE_ROOT)
+    outcomes = execute(items, tmp_path / "out", SyncExecutor(), template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
     by_seed = {o.spec["seed"]: o.result for o in outcomes}
     assert by_seed[1].ok and by_seed[3].ok
     assert by_seed[2].status == "crashed" and "x.py.j2" in by_seed[2].reason
@@ -94,7 +94,7 @@ def test_execute_interrupted_kills_runs_and_reraises(fake_yade, tmp_path):  # no
     t.start()
     t0 = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        execute(items, tmp_path / "out", LocalExecutor(2), template_root=TEMPLATE_ROOT)
+        execute(items, tmp_path / "out", LocalExecutor(2), template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
     t.join()
     assert time.monotonic() - t0 < 10
     assert not list((tmp_path / "out/runs").glob("*/result.h5*"))

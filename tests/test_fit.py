@@ -1,4 +1,4 @@
-"""`slt fit` on synthetic results with known coefficients (slt_cli/plans/synthetic.py) gives them back."""
+"""`slt fit` on synthetic results with known coefficients (tests/fake_yade/synthetic.py) gives them back."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from click.testing import CliRunner
 
 from slt_cli import lookup, paths
 from slt_cli.cli import cli
-from slt_cli.plans import fit, results, synthetic
+from fake_yade import synthetic
+from slt_cli.plans import fit, results
 
 NOISE = 0.005  # relative, per macro value
 

@@ -10,7 +10,7 @@ import csv
 import pytest
 from click.testing import CliRunner
 
-from fake_yade import formulas
+from fake_yade import formulas, scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
 from slt_cli.cli import cli
 from slt_cli.plans import results
@@ -19,7 +19,7 @@ from slt_cli.plans import results
 def test_run_plan_then_consolidate_and_fit(fake_yade, tmp_path):  # noqa: F811
     out, to = tmp_path / "out", tmp_path / "yade"
     res = CliRunner().invoke(cli, ["run-plan", "H", "--profile", "smoke", "--out", str(out),
-                                   "--template-root", TEMPLATE_ROOT])
+                                   "--template-root", TEMPLATE_ROOT], obj={"kinds": scene.KINDS})
     assert res.exit_code == 0, res.output
     table = results.read("H", out)
     assert len(table) == 21 and (table["status"] == "ok").all(), table[["status", "reason"]]

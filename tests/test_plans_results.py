@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
-import types
 
 import h5py
 import numpy as np
@@ -12,7 +10,8 @@ import pandas as pd
 import pytest
 
 from slt_cli.engine.spec import canonical_json
-from slt_cli.plans import definitions, results, synthetic
+from fake_yade import synthetic
+from slt_cli.plans import definitions, results
 
 
 def write_result(path, spec, status="ok", reason="", macro=None):
@@ -60,11 +59,7 @@ def stub_parser(monkeypatch):
         if status == "ok":
             out.update(synthetic.macro(spec))
         return out
-    module = types.ModuleType("slt_cli.engine.parse")
-    module.macro_properties = macro_properties
-    monkeypatch.setitem(sys.modules, "slt_cli.engine.parse", module)
-    import slt_cli.engine as engine
-    monkeypatch.setattr(engine, "parse", module, raising=False)
+    monkeypatch.setattr(results, "macro_properties", macro_properties)
 
 
 def test_consolidate_finds_runs_by_scanning_and_writes_csv(tmp_path, stub_parser):

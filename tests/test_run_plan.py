@@ -36,7 +36,8 @@ def plan(monkeypatch):
 
 
 def invoke(*args):
-    return CliRunner().invoke(cli, ["run-plan", "T", "--template-root", TEMPLATE_ROOT, *args])
+    return CliRunner().invoke(cli, ["run-plan", "T", "--template-root", TEMPLATE_ROOT, *args],
+                              obj={"kinds": scene.KINDS})
 
 
 def test_dry_run_lists_runs_and_marks_the_finished_ones(fake_yade, plan, tmp_path):  # noqa: F811
@@ -62,7 +63,7 @@ def test_dry_run_lists_runs_and_marks_the_finished_ones(fake_yade, plan, tmp_pat
 def test_dry_run_text_and_measured_costs(fake_yade, plan, tmp_path):  # noqa: F811
     out = tmp_path / "out"
     from slt_cli.engine import runner
-    runner.run_one(plan[0][1], out, template_root=TEMPLATE_ROOT)
+    runner.run_one(plan[0][1], out, template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
     res = invoke("--dry-run", "--out", str(out))
     assert res.exit_code == 0
     assert "plan T: 4 runs, 1 done, 3 to run" in res.output

@@ -18,7 +18,7 @@ from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
 
 
 def run(spec, out, **kw):
-    return runner.run_one(spec, out, template_root=TEMPLATE_ROOT, **kw)
+    return runner.run_one(spec, out, template_root=TEMPLATE_ROOT, kinds=scene.KINDS, **kw)
 
 
 def alive(pid: int) -> bool:
@@ -49,9 +49,9 @@ def test_ok_run_writes_the_layout_and_the_fake_formulas(fake_yade, tmp_path):  #
 def test_key_ignores_dict_order_and_names_the_folder(fake_yade):  # noqa: F811
     a = scene.make_spec("tension")
     b = dict(reversed(list(a.items())))
-    assert runner.plan_run(a, TEMPLATE_ROOT).key == runner.plan_run(b, TEMPLATE_ROOT).key
+    assert runner.plan_run(a, TEMPLATE_ROOT, scene.KINDS).key == runner.plan_run(b, TEMPLATE_ROOT, scene.KINDS).key
     c = scene.make_spec("tension", sigma_cn=1e6)
-    assert runner.plan_run(a, TEMPLATE_ROOT).key != runner.plan_run(c, TEMPLATE_ROOT).key
+    assert runner.plan_run(a, TEMPLATE_ROOT, scene.KINDS).key != runner.plan_run(c, TEMPLATE_ROOT, scene.KINDS).key
 
 
 def test_finished_run_is_cached_and_packing_is_shared(fake_yade, tmp_path):  # noqa: F811
@@ -63,7 +63,7 @@ def test_finished_run_is_cached_and_packing_is_shared(fake_yade, tmp_path):  # n
     assert not other.cached and other.spec["packing_key"] == first.spec["packing_key"]
     assert len(fake_yade.calls("packing")) == 1
     assert len(fake_yade.calls("tension")) == 2
-    assert runner.is_done(scene.make_spec("tension", sigma_cn=1e6), out, TEMPLATE_ROOT)
+    assert runner.is_done(scene.make_spec("tension", sigma_cn=1e6), out, TEMPLATE_ROOT, scene.KINDS)
 
 
 def test_deterministic_failure_is_final_and_cached(fake_yade, tmp_path):  # noqa: F811
@@ -87,7 +87,7 @@ def test_crash_leaves_no_result_and_is_retried_next_time(fake_yade, tmp_path):  
     assert not r.path.exists() and not (folder / "result.h5.tmp").exists()
     failure = json.loads((folder / "failure.json").read_text())
     assert failure["status"] == "crashed" and failure["returncode"] == 1
-    assert not runner.is_done(spec, tmp_path / "out", TEMPLATE_ROOT)
+    assert not runner.is_done(spec, tmp_path / "out", TEMPLATE_ROOT, scene.KINDS)
     fake_yade.configure()
     again = run(spec, tmp_path / "out")
     assert again.ok and not again.cached and not (folder / "failure.json").exists()
@@ -95,7 +95,7 @@ def test_crash_leaves_no_result_and_is_retried_next_time(fake_yade, tmp_path):  
 
 def test_timeout_kills_the_process_group_and_records_the_reason(fake_yade, tmp_path):  # noqa: F811
     fake_yade.configure(mode="hang", kinds=["ucs"])
-    runner.ensure_packing(scene.make_spec("ucs"), tmp_path / "out", template_root=TEMPLATE_ROOT)
+    runner.ensure_packing(scene.make_spec("ucs"), tmp_path / "out", template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
     t0 = time.monotonic()  # the packing is there (no timeout for it on a loaded machine)
     r = run(scene.make_spec("ucs"), tmp_path / "out", timeout=0.8)
     assert time.monotonic() - t0 < 5
@@ -129,10 +129,12 @@ def test_packing_failure_fails_the_test_without_running_it(fake_yade, tmp_path):
 
 
 def test_template_without_header_is_a_setup_error(fake_yade, tmp_path, monkeypatch):  # noqa: F811
-    monkeypatch.setattr(runner.scenes, "template_for",
-                        lambda spec: "packing.py.j2" if spec["kind"] == "packing" else "noheader.py.j2")
+    class NoHeader(scene.FakeKinds):
+        template_for = staticmethod(lambda spec: "packing.py.j2" if spec["kind"] == "packing"
+                                    else "noheader.py.j2")
     with pytest.raises(SetupError, match="noheader.py.j2 must start with '# slt-spec:'"):
-        run(scene.make_spec("tension"), tmp_path / "out")
+        runner.run_one(scene.make_spec("tension"), tmp_path / "out", template_root=TEMPLATE_ROOT,
+                       kinds=NoHeader())
 
 
 def test_two_workers_generate_a_shared_packing_once(fake_yade, tmp_path):  # noqa: F811

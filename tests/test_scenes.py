@@ -5,10 +5,11 @@ import math
 import pytest
 
 from slt_cli.engine import scenes, templates
+from slt_cli.engine.kinds import KINDS
 from slt_cli.engine.spec import run_key
 from slt_cli.errors import InputError
 
-KINDS = scenes.TESTS
+KIND_NAMES = KINDS.names
 
 
 def test_spec_fills_defaults_and_keeps_its_keys():
@@ -63,7 +64,7 @@ def test_big_disks_grow_the_specimen_not_shrink_the_count():
 
 
 def test_loading_rate_meets_the_quasi_static_criterion():
-    for kind in KINDS:
+    for kind in KIND_NAMES:
         for profile in scenes.PROFILES:
             s = scenes.test_spec(kind, profile=profile, loading={"confining": 1e6, "normal_stress": 1e6})
             rate = scenes.loading_rate(s)
@@ -90,9 +91,9 @@ def test_a_rule_change_changes_the_key(monkeypatch):
 
 
 def test_template_for_each_test_and_the_packing():
-    for kind in KINDS:
-        assert scenes.template_for(scenes.test_spec(kind)) == f"{kind}.py.j2"
-    assert scenes.template_for({"kind": "packing"}) == "packing.py.j2"
+    for kind in KIND_NAMES:
+        assert KINDS.template_for(scenes.test_spec(kind)) == f"{kind}.py.j2"
+    assert KINDS.template_for({"kind": "packing"}) == "packing.py.j2"
 
 
 def test_packing_spec_is_shared_by_tests_of_the_same_specimen():
@@ -104,11 +105,11 @@ def test_packing_spec_is_shared_by_tests_of_the_same_specimen():
         scenes.test_spec("ucs"))  # stiffness does not change the geometry
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", KIND_NAMES)
 def test_context_renders_every_template(kind, tmp_path):
     s = dict(scenes.test_spec(kind, profile="smoke", loading={"confining": 1e6, "normal_stress": 2e6}),
              packing_key="p" * 16)
-    name = scenes.template_for(s)
+    name = KINDS.template_for(s)
     th = templates.template_hash(name)
     out = str(tmp_path / "result.h5")
     ctx = scenes.context(s, output=out, packing_path="/abs/packing.h5", run_key="k" * 16, template_hash=th)
@@ -127,7 +128,7 @@ def test_context_renders_every_template(kind, tmp_path):
 def test_only_the_walls_a_test_needs():
     def render(kind):
         s = dict(scenes.test_spec(kind, profile="smoke"), packing_key="p")
-        name = scenes.template_for(s)
+        name = KINDS.template_for(s)
         ctx = scenes.context(s, output="/o/r.h5", packing_path="/p.h5", run_key="k", template_hash="h")
         body = templates.render(name, ctx)
         return body.split("# ---- ", 2)[-1]  # the test's own part, after the includes

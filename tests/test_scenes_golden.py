@@ -12,6 +12,7 @@ import pytest
 
 from slt_cli import paths
 from slt_cli.engine import scenes, templates
+from slt_cli.engine.kinds import KINDS
 
 GOLDEN = Path(__file__).parent / "golden"
 LOADING = {"tension": {}, "brazilian": {}, "ucs": {}, "shear": {"normal_stress": 5e6},
@@ -24,14 +25,14 @@ def rendered(kind: str) -> str:
     ctx = scenes.context(spec, output="/slt-out/runs/fedcba9876543210/result.h5",
                          packing_path="/slt-out/packings/0123456789abcdef/packing.h5",
                          run_key="fedcba9876543210", template_hash="golden")
-    text = templates.render(scenes.template_for(spec), ctx)
+    text = templates.render(KINDS.template_for(spec), ctx)
     cbm = (paths.TEMPLATES / "_cbm.py.j2").read_text()
     cbm = templates.environment().from_string(cbm).render()  # as included (raw blocks resolved)
     assert cbm in text, "the CBM include is not pasted verbatim"
     return text.replace(cbm, "# <_cbm.py.j2 included here>\n")
 
 
-@pytest.mark.parametrize("kind", scenes.TESTS)
+@pytest.mark.parametrize("kind", KINDS.names)
 def test_rendered_script_matches_golden(kind):
     path = GOLDEN / f"{kind}.py"
     text = rendered(kind)

@@ -127,17 +127,18 @@ def test_a_running_simulation_holds_no_listening_socket(tmp_path, monkeypatch):
     profile = YadeProfile.load()
     if profile.problems():
         pytest.skip(f"YADE unusable here: {profile.problems()[0]}")
-    monkeypatch.setattr(runner.scenes, "packing_spec", lambda spec: None)
-    monkeypatch.setattr(runner.scenes, "template_for", lambda spec: "alive.py.j2")
-    monkeypatch.setattr(runner.scenes, "context", alive_context)
+    class Alive:  # a registry of one kind: no packing, the alive template
+        packing_spec = staticmethod(lambda spec: None)
+        template_for = staticmethod(lambda spec: "alive.py.j2")
+        context = staticmethod(alive_context)
     runner.reset_stop()
     spec = {"kind": "alive", "seed": 1}
-    planned = runner.plan_run(spec, str(scene.TEMPLATES))
+    planned = runner.plan_run(spec, str(scene.TEMPLATES), Alive())
     ready = planned.folder(tmp_path) / "ready"
     got = {}
     th = threading.Thread(target=lambda: got.setdefault(
         "r", runner.run_one(spec, tmp_path, profile=profile, timeout=60,
-                            template_root=str(scene.TEMPLATES))))
+                            template_root=str(scene.TEMPLATES), kinds=Alive())))
     th.start()
     deadline = time.monotonic() + 60
     while not ready.exists() and time.monotonic() < deadline and th.is_alive():

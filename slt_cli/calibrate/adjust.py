@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+from .. import equations as eq
 from .analytic import kk_from_nu
 
 CHECKED = ("sigma_t", "fc", "E")  # what the tolerance applies to (section 4 fits these three)
@@ -109,14 +110,12 @@ def _round(x: float, digits: int = 5) -> float:
 def eq16_shape(kk: float, coefs: dict) -> float | None:
     """e_U + f_U/(kk + g_U) of eq. 16 (E = 2 E_c RR * shape), None without the coefficients."""
     try:
-        return coefs["e_U"] + coefs["f_U"] / (kk + coefs["g_U"])
+        return eq.eq16_shape(kk, coefs["e_U"], coefs["f_U"], coefs["g_U"])
     except KeyError:
         return None
 
 
-def h_u_from_nu(nu: float, kk: float) -> float:
-    """Eq. 19 nu = (kk - 1)/(h_U kk + 1) solved for h_U at a simulated (kk, nu)."""
-    return ((kk - 1.0) / nu - 1.0) / kk
+h_u_from_nu = eq.eq19_h_u  # eq. 19 solved for h_U at a simulated (kk, nu)
 
 
 TARGETS = ("sigma_t", "fc", "both")  # what sets sigma_cn: the paper's eq. 11 (sigma_t), fc, or both

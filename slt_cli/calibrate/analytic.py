@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .. import equations as eq
 from ..errors import InputError, TableError
 from ..inputs import CalibrationInput
 from ..lookup import Lookup, TableSet
@@ -21,48 +22,29 @@ SR_TENSILE = 2.0  # tau_cs/sigma_cn of the eq. 12 branch (table 8's eq. 12 rows;
 SR_SHEAR = 1.0  # tau_cs/sigma_cn of the eq. 13 branch used in step 5 (paper's set 2)
 
 
-# --- the paper's equations, solved for the micro-parameter --------------------------------------
-
-def rr(ratio: float) -> float:
-    """RR = 1/(1 + Rmax/Rmin)."""
-    return 1.0 / (1.0 + ratio)
+# --- the paper's equations (slt_cli/equations.py), solved for the micro-parameter ----------------
+rr = eq.rr
+e_c_from_e = eq.eq16_e_c          # eq. 16 solved for E_c
+tau_cs_eq13 = eq.eq13_tau_cs      # eq. 13 solved for tau_cs
+sigma_cn_eq11 = eq.eq11_sigma_cn  # eq. 11 (Brazilian) solved for sigma_cn
+sigma_t_eq11 = eq.eq11
 
 
 def kk_from_nu(nu: float, h_u: float) -> float:
-    """Eq. 19, nu = (kk - 1)/(h_U kk + 1), solved: kk = (1 + nu)/(1 - h_U nu)."""
-    denom = 1.0 - h_u * nu
-    if denom <= 0:
+    """Eq. 19 solved for kk, with the lab's nu out of its reach as an input error."""
+    if 1.0 - h_u * nu <= 0:
         raise InputError(
             f"lab.poisson_ratio: {nu:g} is out of reach of eq. 19 with h_U = {h_u:.3f} "
             f"(needs nu < 1/h_U = {1 / h_u:.3f})")
-    return (1.0 + nu) / denom
-
-
-def e_c_from_e(E: float, RR: float, kk: float, e_u: float, f_u: float, g_u: float) -> float:
-    """Eq. 16, E = 2 E_c RR (e_U + f_U/(kk + g_U)), solved for E_c."""
-    return E / (2.0 * RR * (e_u + f_u / (kk + g_u)))
+    return eq.eq19_kk(nu, h_u)
 
 
 def sigma_cn_eq12(fc: float, RR: float, kk: float, a_u: float, b_u: float) -> float:
-    """Eq. 12, fc = sigma_cn (1 - RR)(a_U + b_U/(kk - 1)), solved for sigma_cn."""
+    """Eq. 12 solved for sigma_cn, with its pole at kk = 1 as an input error."""
     if kk <= 1:
         raise InputError(f"lab.poisson_ratio gives kk = {kk:.3f} <= 1, where eq. 12 is singular; "
                          "nu must be > 0")
-    return fc / ((1.0 - RR) * (a_u + b_u / (kk - 1.0)))
-
-
-def tau_cs_eq13(fc: float, RR: float, kk: float, c_u: float, d_u: float) -> float:
-    """Eq. 13, fc = tau_cs RR (c_U + d_U (kk + 1)), solved for tau_cs."""
-    return fc / (RR * (c_u + d_u * (kk + 1.0)))
-
-
-def sigma_cn_eq11(sigma_t: float, RR: float, k_b: float) -> float:
-    """Eq. 11, sigma_t = sigma_cn RR K_B (Brazilian), solved for sigma_cn."""
-    return sigma_t / (RR * k_b)
-
-
-def sigma_t_eq11(sigma_cn: float, RR: float, k_b: float) -> float:
-    return sigma_cn * RR * k_b
+    return eq.eq12_sigma_cn(fc, RR, kk, a_u, b_u)
 
 
 # --- result ---------------------------------------------------------------------------------------

@@ -19,14 +19,13 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import SetupError
+from ..engine.kinds import KINDS
+from ..engine.parse import macro_properties
 from ..inputs import CalibrationInput
 from . import adjust
 from .analytic import AnalyticResult
 
 CALIBRATED = ("rmin", "ratio", "sigma_cn", "tau_cs", "kk", "E_c", "mu")
-# test kind -> macro properties (parse.macro_properties names) a set takes from it
-TAKES = {"brazilian": ("sigma_t",), "ucs": ("fc", "E", "nu"), "biaxial": ("sigma1_peak",)}
 
 
 @dataclass
@@ -41,6 +40,7 @@ class Settings:
     out: Path = Path("slt-out")
     timeout: float | None = None
     template_root: str | None = None
+    kinds: object = KINDS  # the registry the runner asks for a spec's packing, template and context
 
     def as_dict(self) -> dict:
         return {"profile": self.profile, "seed": self.seed, "tolerance": self.tolerance,
@@ -113,7 +113,7 @@ class Verification:
         from ..engine.profile import YadeProfile
         if self._checked:
             return
-        todo = [spec for _, spec in items if not runner.is_done(spec, self.s.out, self.s.template_root)]
+        todo = [spec for _, spec in items if not runner.is_done(spec, self.s.out, self.s.template_root, self.s.kinds)]
         if not todo:
             return
         if self._yade is None:
@@ -134,7 +134,7 @@ class Verification:
         items = [(f"{t.name}/{label}", spec) for t, label, spec in wanted]
         self._ensure_yade(items)
         outcomes = execute(items, self.s.out, self._executor_(), profile=self._yade or YadeProfile.load(),
-                           timeout=self.s.timeout, template_root=self.s.template_root)
+                           timeout=self.s.timeout, template_root=self.s.template_root, kinds=self.s.kinds)
         by_plan = {o.plan: o.result for o in outcomes}
         for t, label, spec in wanted:
             res = by_plan.get(f"{t.name}/{label}")
@@ -147,7 +147,7 @@ class Verification:
             macro = rec["macro"]
             if label.startswith("biaxial"):
                 continue
-            for q in TAKES[spec["kind"]]:
+            for q in KINDS[spec["kind"]].takes:
                 if macro.get(q) is not None and math.isfinite(macro[q]):
                     t.simulated[q] = float(macro[q])
 
@@ -306,11 +306,6 @@ class Verification:
 
 
 def _parse(path) -> dict:
-    try:
-        from ..engine.parse import macro_properties
-    except ImportError as err:
-        raise SetupError("slt_cli/engine/parse.py is missing, so results cannot be read; "
-                         "reinstall slt with `make setup`") from err
     try:
         return dict(macro_properties(path))
     except Exception as err:  # noqa: BLE001 - one unreadable result is that run's failure

@@ -16,7 +16,8 @@ from pathlib import Path
 import click
 
 from .. import export
-from ..options import PROFILES, json_option, out_option, profile_option, seed_option, timeout_option, workers_option
+from ..options import (PROFILES, json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
+                       workers_option)
 
 EXIT_INTERRUPTED = 130
 
@@ -85,7 +86,8 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
                           tolerance=o.tolerance if tolerance is None else tolerance,
                           max_iter=o.max_iter if max_iter is None else max_iter, adjust_kk=o.adjust_kk,
                           target=strength_target or o.strength_target,
-                          workers=workers, out=out_dir, timeout=timeout, template_root=template_root)
+                          workers=workers, out=out_dir, timeout=timeout, template_root=template_root,
+                          kinds=kinds_of(ctx))
     if settings.profile not in PROFILES:
         raise InputError(f"{file}: options.profile: unknown profile {settings.profile!r}; "
                          f"choose one of {', '.join(PROFILES)}")

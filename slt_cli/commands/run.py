@@ -19,7 +19,9 @@ import click
 from ..options import json_option, out_option, profile_option, seed_option, timeout_option
 
 from ..engine import scenes
+from ..engine.kinds import KINDS
 from ..errors import RunError
+from ..units import parse_quantity
 
 # option -> (spec micro key, dimension, default unit of a plain number, help)
 MICRO_OPTIONS = {
@@ -41,10 +43,6 @@ LOADING_OPTIONS = {
 
 
 def _parse(value, dimension, default_unit, field):
-    try:
-        from ..units import parse_quantity
-    except ImportError:  # pragma: no cover - units.py ships with slt
-        return float(value)
     return parse_quantity(value, dimension, field, default_unit)
 
 
@@ -80,32 +78,16 @@ def _estimate(spec: dict, out_dir) -> tuple[float, str]:
     return costs.CostModel.from_out_dir(out_dir).cost(spec["kind"], spec["profile"])
 
 
-def human(props: dict) -> str:
-    from ..units import fmt_gpa, fmt_mpa
-
+def human(props: dict, kinds=KINDS) -> str:
     kind = props["kind"]
-    parts = []
-    if kind in ("tension", "brazilian"):
-        parts.append(f"sigma_t {fmt_mpa(props['sigma_t'])}")
-    elif kind == "ucs":
-        if props.get("fc_is_lower_bound"):  # stopped at first damage: the peak was never reached
-            parts.append(f"fc >= {fmt_mpa(props['fc'])} (lower bound: elastic-only run, stopped at first damage)")
-        else:
-            parts.append(f"fc {fmt_mpa(props['fc'])}")
-        parts.append(f"E {fmt_gpa(props['E'])}" if math.isfinite(props["E"]) else "E n/a")
-        parts.append(f"nu {props['nu']:.3f}" if math.isfinite(props["nu"]) else "nu n/a")
-    elif kind == "shear":
-        parts.append(f"tau_peak {fmt_mpa(props['tau_peak'])} at sigma_n {fmt_mpa(props['normal_stress'])}")
-    elif kind == "biaxial":
-        parts.append(f"peak deviator {fmt_mpa(props['peak_deviator'])}, sigma1 {fmt_mpa(props['sigma1_peak'])} "
-                     f"at sigma3 {fmt_mpa(props['confining'])}")
+    parts = kinds[kind].summary(props)
     head = (f"{kind}: " + ", ".join(parts) + f"  ({props['n_disks']} disks, coordination "
             f"{props['coordination']:.2f}, {props['steps']} steps, {props['wall_time']:.1f} s)")
     return head + f"\nresult: {props['path']}"
 
 
 @click.command("run")
-@click.argument("test", type=click.Choice(scenes.TESTS))
+@click.argument("test", type=click.Choice(KINDS.names))
 @_options
 @click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage); fc is then a lower bound")
 @profile_option()

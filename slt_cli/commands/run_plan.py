@@ -14,9 +14,11 @@ from pathlib import Path
 
 import click
 
-from ..options import json_option, out_option, profile_option, seed_option, timeout_option, workers_option
+from ..options import (json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
+                       workers_option)
 
 from ..engine import runner
+from ..engine.kinds import KINDS
 from ..engine.profile import YadeProfile
 from ..errors import RunError, SetupError
 from ..plans import costs
@@ -55,11 +57,11 @@ def _fmt_seconds(s: float) -> str:
     return f"{s / 3600:.1f} h"
 
 
-def plan_table(items, out_dir: Path, template_root=None) -> list[dict]:
+def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS) -> list[dict]:
     """One row per run: plan, key, kind, params, done, and what the estimate needs."""
     rows = []
     for plan, spec in items:
-        planned = runner.plan_run(spec, template_root)
+        planned = runner.plan_run(spec, template_root, kinds)
         rows.append({"plan": plan, "key": planned.key, "kind": planned.kind,
                      "params": _params(planned.spec),
                      "done": planned.result_path(out_dir).exists(),
@@ -144,8 +146,9 @@ def _raise_keyboard_interrupt(signum, frame):
 def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_dir, as_json,
              template_root):
     """Run plans SPEC: `A`, `A..I`, `A,C,F` or `BR`; finished runs are kept and never rerun."""
+    kinds = kinds_of(ctx)
     items = expand_spec(spec, profile=profile, seed=seed)
-    rows = plan_table(items, out_dir, template_root)
+    rows = plan_table(items, out_dir, template_root, kinds)
 
     if dry_run:
         est = estimate(rows, out_dir, workers)
@@ -166,7 +169,7 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
     cached_failed = []
     for (plan, s), r in zip(items, rows):
         if r["done"]:
-            st = runner.read_status(runner.plan_run(s, template_root).result_path(out_dir))
+            st = runner.read_status(runner.plan_run(s, template_root, kinds).result_path(out_dir))
             if st["status"] != "ok":
                 cached_failed.append({"plan": plan, "key": r["key"], "kind": r["kind"],
                                       "status": st["status"], "reason": st["reason"],
@@ -190,10 +193,10 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
     outcomes = []
     try:
         outcomes = execute(todo, out_dir, make_executor(workers), profile=yade, timeout=timeout,
-                           retries=retries, template_root=template_root, on_result=on_result)
+                           retries=retries, template_root=template_root, on_result=on_result, kinds=kinds)
     except KeyboardInterrupt:
         bar.close()
-        finished = sum(runner.is_done(s, out_dir, template_root) for _, s in items)
+        finished = sum(runner.is_done(s, out_dir, template_root, kinds) for _, s in items)
         click.echo(f"slt: interrupted: {finished} of {len(items)} runs finished and kept; "
                    f"rerun the same command to resume", err=True)
         ctx.exit(EXIT_INTERRUPTED)

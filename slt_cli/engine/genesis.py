@@ -7,8 +7,7 @@ script reruns by hand. See docs/cbm-on-yade.md for the procedure and its measure
 
 from __future__ import annotations
 
-import math
-
+from .. import equations as eq
 from ..errors import InputError
 from .spec import canonical_json, run_key
 from .templates import template_hash
@@ -31,9 +30,6 @@ GENESIS_DEFAULTS = {
     "max_steps": 200000,
 }
 MAX_POROSITY = 0.18
-# Bonding tolerance and locked-in stress used by the test templates (bond_contacts / lock_kn).
-BOND_GAP = 0.0          # bond pairs with gap <= BOND_GAP*(R1+R2); genesis overlaps already give N >= 3.5
-SIGMA0 = 1e5            # locked-in isotropic stress of a bonded specimen (Pa)
 
 
 def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: int = 1,
@@ -67,9 +63,7 @@ def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: i
 def estimate_disks(width: float, height: float, rmin: float, ratio: float,
                    porosity: float = GENESIS_DEFAULTS["porosity"]) -> int:
     """Expected disk count: solid area over the mean disk area of radii uniform in [rmin, ratio*rmin]."""
-    a, b = rmin, rmin * ratio
-    mean_r2 = (a * a + a * b + b * b) / 3.0
-    return int(round((1.0 - porosity) * width * height / (math.pi * mean_r2)))
+    return int(round((1.0 - porosity) * width * height / eq.mean_disk_area(rmin, ratio)))
 
 
 def packing_key(spec: dict) -> str:

@@ -27,8 +27,9 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import scenes, templates
+from . import templates
 from .. import paths
+from .kinds import KINDS
 from .profile import YadeProfile
 from .spec import run_key
 from ..errors import RunError, SetupError
@@ -84,6 +85,7 @@ class Planned:
     template: str
     template_hash: str
     packing: "Planned | None" = None
+    kinds: object = field(default=KINDS, repr=False, compare=False)  # the registry that planned it
 
     @property
     def is_packing(self) -> bool:
@@ -115,31 +117,32 @@ def _template_hash(name: str, template_root=None) -> str:
     return _HASHES[key]
 
 
-def plan_packing(pspec: dict, template_root=None) -> Planned:
-    template = scenes.template_for(pspec)
+def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
+    template = kinds.template_for(pspec)
     th = _template_hash(template, template_root)
     return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
-                   template=template, template_hash=th)
+                   template=template, template_hash=th, kinds=kinds)
 
 
-def plan_run(spec: dict, template_root=None) -> Planned:
-    """The run's key and files; a test spec gets its packing's key, never its path."""
+def plan_run(spec: dict, template_root=None, kinds=KINDS) -> Planned:
+    """The run's key and files; a test spec gets its packing's key, never its path.
+    ``kinds``: the registry that knows the spec's kind (its packing, template and context)."""
     if spec.get("kind") == "packing":
-        return plan_packing(spec, template_root)
-    pspec = scenes.packing_spec(spec)
-    packing = plan_packing(pspec, template_root) if pspec is not None else None
+        return plan_packing(spec, template_root, kinds)
+    pspec = kinds.packing_spec(spec)
+    packing = plan_packing(pspec, template_root, kinds) if pspec is not None else None
     full = dict(spec)
     if packing is not None:
         full["packing_key"] = packing.key
-    template = scenes.template_for(spec)
+    template = kinds.template_for(spec)
     th = _template_hash(template, template_root)
     return Planned(kind=spec["kind"], spec=full, key=run_key(full, th), template=template,
-                   template_hash=th, packing=packing)
+                   template_hash=th, packing=packing, kinds=kinds)
 
 
-def is_done(spec: dict, out_dir, template_root=None) -> bool:
+def is_done(spec: dict, out_dir, template_root=None, kinds=KINDS) -> bool:
     """True if the run is finished (ok or failed deterministically): run_one would not run it."""
-    return plan_run(spec, template_root).result_path(out_dir).exists()
+    return plan_run(spec, template_root, kinds).result_path(out_dir).exists()
 
 
 def read_status(path) -> dict:
@@ -244,7 +247,7 @@ def _render(planned: Planned, out_dir, template_root) -> str:
     output = planned.result_path(out_dir).resolve()
     packing_path = (str(planned.packing.result_path(out_dir).resolve())
                     if planned.packing is not None else None)
-    ctx = scenes.context(planned.spec, output=str(output), packing_path=packing_path,
+    ctx = planned.kinds.context(planned.spec, output=str(output), packing_path=packing_path,
                          run_key=planned.key, template_hash=planned.template_hash)
     script = templates.render(planned.template, ctx, template_root)
     _check_header(script, planned, output)
@@ -350,9 +353,10 @@ def _run_planned(planned: Planned, out_dir, profile, timeout, template_root, ret
 
 
 def ensure_packing(spec: dict, out_dir, profile: YadeProfile | None = None,
-                   timeout: float | None = None, template_root=None, retries: int = 0) -> RunResult | None:
+                   timeout: float | None = None, template_root=None, retries: int = 0,
+                   kinds=KINDS) -> RunResult | None:
     """The test's packing, generated once per packing spec under a lock; None if it needs none."""
-    planned = plan_run(spec, template_root)
+    planned = plan_run(spec, template_root, kinds)
     if planned.packing is None:
         return None
     return _run_planned(planned.packing, out_dir, profile or YadeProfile.load(), timeout,
@@ -360,7 +364,7 @@ def ensure_packing(spec: dict, out_dir, profile: YadeProfile | None = None,
 
 
 def run_one(spec: dict, out_dir, profile: YadeProfile | None = None, timeout: float | None = None,
-            template_root=None, *, retries: int = 0) -> RunResult:
+            template_root=None, *, retries: int = 0, kinds=KINDS) -> RunResult:
     """Run one spec (a test or a packing) unless finished; its packing first.
 
     ``retries`` relaunches a run that timed out or crashed (never one that finished).
@@ -371,7 +375,7 @@ def run_one(spec: dict, out_dir, profile: YadeProfile | None = None, timeout: fl
         raise RunInterrupted("interrupted: no new run starts")
     profile = profile or YadeProfile.load()
     out_dir = Path(out_dir)
-    planned = plan_run(spec, template_root)
+    planned = plan_run(spec, template_root, kinds)
     cached = _cached(planned, out_dir)
     if cached is not None:
         return cached

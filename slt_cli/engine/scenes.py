@@ -22,11 +22,11 @@ from __future__ import annotations
 
 import math
 
+from .. import equations as eq
 from ..errors import InputError
-
-TESTS = ("tension", "brazilian", "ucs", "shear", "biaxial")
-PROFILES = ("smoke", "fast", "paper")
-THICKNESS = 1.0  # m; the 2D model's unit thickness (PFC2D's t = 1)
+from . import genesis
+from .kinds import KINDS, PROFILES
+from .spec import canonical_json
 
 # Table 3 of the paper (the plans' constants), SI.
 MICRO_DEFAULTS = {
@@ -41,7 +41,7 @@ MICRO_DEFAULTS = {
     "density": 2650.0,
     "damping": 0.7,
 }
-# aspect = height / width of the specimen; 0 means "the test's own" (ASPECT below).
+# aspect = height / width of the specimen; 0 means "the test's own" (its Kind's aspect).
 # elastic_only (0/1): UCS stops once E and nu are measured (first bond damage).
 LOADING_DEFAULTS = {"confining": 0.0, "normal_stress": 0.0, "aspect": 0.0, "elastic_only": 0.0}
 # Knobs of the integration, not of the material; they change the run, so they are in the spec.
@@ -49,29 +49,19 @@ LOADING_DEFAULTS = {"confining": 0.0, "normal_stress": 0.0, "aspect": 0.0, "elas
 #   post_peak: stop once the stress fell to this fraction of its peak.
 NUMERICS_DEFAULTS = {"dt_safety": 0.7, "rate_factor": 1.0, "post_peak": 0.7}
 
-# Specimen width (m) per test and profile; height = width * aspect.  Brazilian: the disc
-# diameter, carved from a square packing of that side.
-WIDTHS = {
-    "smoke": {"tension": 8e-3, "brazilian": 10e-3, "ucs": 10e-3, "shear": 10e-3, "biaxial": 8e-3},
-    "fast": {"tension": 20e-3, "brazilian": 25e-3, "ucs": 25e-3, "shear": 25e-3, "biaxial": 20e-3},
-    "paper": {"tension": 50e-3, "brazilian": 50e-3, "ucs": 50e-3, "shear": 50e-3, "biaxial": 50e-3},
-}
-ASPECT = {"tension": 2.0, "brazilian": 1.0, "ucs": 1.0, "shear": 1.0, "biaxial": 2.0}
+# A specimen's width per test and profile and its aspect are the test kind's (engine/kinds.py).
 MIN_DISKS = {"smoke": 200, "fast": 1500, "paper": 5000}
 
 TRANSITS_TO_PEAK = 100.0  # P-wave transits before the estimated peak strain (quasi-static bound)
 SAMPLES_TO_PEAK = 100     # rows of /series up to the estimated peak
 STRAIN_LIMIT = 6.0        # stop at this multiple of the estimated peak strain, whatever happens
-BOND_GAP = 0.0            # bond only touching pairs (genesis leaves overlaps: N >= 3.5 without a gap)
-LOCKED_STRESS = 1e5       # Pa, locked-in isotropic stress of a bonded specimen (genesis.SIGMA0 if there)
 K_E_ESTIMATE = 1.5        # table 9 (ratio 1.67): E ~ E_c * RR * K_E
 
 
 def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
-              profile: str = "fast", seed: int = 1, numerics: dict | None = None) -> dict:
+              profile: str = "fast", seed: int = 1, numerics: dict | None = None, kinds=KINDS) -> dict:
     """The normalized spec of one lab test; unknown keys are an error, not ignored."""
-    if kind not in TESTS:
-        raise InputError(f"unknown test {kind!r}; choose one of {', '.join(TESTS)}")
+    test = kinds[kind]  # InputError for an unknown test
     if profile not in PROFILES:
         raise InputError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     micro = dict(micro or {})
@@ -92,9 +82,9 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
         "numerics": {k: float(numerics.get(k, v)) for k, v in NUMERICS_DEFAULTS.items()},
     }
     if spec["loading"]["aspect"] == 0.0:
-        spec["loading"]["aspect"] = ASPECT[kind]
+        spec["loading"]["aspect"] = test.aspect
     _check(spec)
-    spec["scene"] = scene_values(spec)
+    spec["scene"] = scene_values(spec, kinds)
     return spec
 
 
@@ -109,7 +99,7 @@ def _check(spec: dict) -> None:
         raise InputError(f"micro.ratio (Rmax/Rmin) must be >= 1, got {m['ratio']!r}")
     if not m["mu"] >= 0.0:
         raise InputError(f"micro.mu must be >= 0, got {m['mu']!r}")
-    top = _genesis_value("MAX_POROSITY", 0.3)
+    top = genesis.MAX_POROSITY
     if not 0.1 <= m["porosity"] <= top:
         raise InputError(f"micro.porosity must be within [0.1, {top:g}] (frictionless genesis jams no looser), "
                          f"got {m['porosity']!r}")
@@ -118,8 +108,6 @@ def _check(spec: dict) -> None:
     for name in ("confining", "normal_stress"):
         if ld[name] < 0:
             raise InputError(f"loading.{name} must be >= 0 (compression positive), got {ld[name]!r}")
-    if spec["kind"] == "shear" and ld["normal_stress"] <= 0:
-        pass  # a shear box at zero normal stress is legal (it gives the cohesion intercept)
     if not 0.25 <= ld["aspect"] <= 4:
         raise InputError(f"loading.aspect (height/width) must be within [0.25, 4], got {ld['aspect']!r}")
     if ld["elastic_only"] not in (0.0, 1.0):
@@ -134,25 +122,13 @@ def _check(spec: dict) -> None:
 
 # --- geometry -------------------------------------------------------------------------------
 
-def rr(micro: dict) -> float:
-    """RR = 1/(1 + Rmax/Rmin) (the paper's shorthand)."""
-    return 1.0 / (1.0 + micro["ratio"])
-
-
-def disk_area(micro: dict) -> float:
-    """Mean area of one disk (radii uniform in [Rmin, Rmax], as PFC draws them)."""
-    a, b = micro["rmin"], micro["rmin"] * micro["ratio"]
-    return math.pi * (a * a + a * b + b * b) / 3.0
-
-
-def specimen_size(spec: dict) -> tuple[float, float]:
+def specimen_size(spec: dict, kinds=KINDS) -> tuple[float, float]:
     """(width, height) of the specimen in m; for the Brazilian test the disc's diameter twice."""
-    kind, micro = spec["kind"], spec["micro"]
+    test, micro = kinds[spec["kind"]], spec["micro"]
     aspect = spec["loading"]["aspect"]
-    width = WIDTHS[spec["profile"]][kind]
-    per_disk = disk_area(micro) / (1.0 - micro["porosity"])
-    # a disc holds pi/4 of its square packing
-    usable = math.pi / 4.0 if kind == "brazilian" else 1.0
+    width = test.widths[spec["profile"]]
+    per_disk = eq.mean_disk_area(micro["rmin"], micro["ratio"]) / (1.0 - micro["porosity"])
+    usable = test.usable_fraction
     need = math.sqrt(MIN_DISKS[spec["profile"]] * per_disk / (aspect * usable))
     width = max(width, need)
     # round to 0.1 mm so that packings of nearby sizes are shared, and keys read well
@@ -160,69 +136,41 @@ def specimen_size(spec: dict) -> tuple[float, float]:
     return width, round(width * aspect, 6)
 
 
-def packing_spec(spec: dict) -> dict:
-    """The packing a test needs: what determines the specimen's geometry, nothing else.
-
-    The genesis parameters (stiffness, stages, tolerances) belong to the packing helper's
-    ``genesis.packing_spec``; without that module only the six geometric keys are given.
-    """
-    width, height = specimen_size(spec)
+def packing_spec(spec: dict, kinds=KINDS) -> dict:
+    """The packing a test needs: what determines the specimen's geometry, nothing else (the genesis
+    parameters are ``genesis.packing_spec``'s)."""
+    width, height = specimen_size(spec, kinds)
     m = spec["micro"]
-    geometry = {"width": width, "height": height, "rmin": m["rmin"], "ratio": m["ratio"],
-                "porosity": m["porosity"], "seed": int(spec["seed"])}
-    try:
-        from . import genesis
-    except ImportError:
-        return {"kind": "packing", **geometry}
-    return genesis.packing_spec(**geometry)
+    return genesis.packing_spec(width=width, height=height, rmin=m["rmin"], ratio=m["ratio"],
+                                porosity=m["porosity"], seed=int(spec["seed"]))
 
 
-def estimated_disks(spec: dict) -> int:
-    width, height = specimen_size(spec)
+def estimated_disks(spec: dict, kinds=KINDS) -> int:
+    width, height = specimen_size(spec, kinds)
     m = spec["micro"]
-    n = width * height * (1 - m["porosity"]) / disk_area(m)
-    return int(n * (math.pi / 4 if spec["kind"] == "brazilian" else 1))
+    n = width * height * (1 - m["porosity"]) / eq.mean_disk_area(m["rmin"], m["ratio"])
+    return int(n * kinds[spec["kind"]].usable_fraction)
 
 
 # --- loading rate ---------------------------------------------------------------------------
 
-def estimates(spec: dict) -> dict:
-    """Rough macro values used only to set rates, sampling and limits (never reported).
-
-    E from table 9 (K_E ~ 1.5); strengths from the paper's fits: tension K_D ~ 1.43 (table 4),
-    Brazilian K_B ~ 0.8 (table 4), UCS min of the table-7 ends (1.55 sigma_cn, 1.76 tau_cs),
-    shear c ~ 0.42 min(sigma_cn, tau_cs) (table 12) + 0.6 sigma_n.
-    """
-    m, ld = spec["micro"], spec["loading"]
-    E = m["E_c"] * rr(m) * K_E_ESTIMATE
-    fc = min(1.55 * m["sigma_cn"], 1.76 * m["tau_cs"])
-    kind = spec["kind"]
-    if kind == "tension":
-        strength = m["sigma_cn"] * rr(m) * 1.43
-    elif kind == "brazilian":
-        strength = m["sigma_cn"] * rr(m) * 0.8
-    elif kind == "ucs":
-        strength = fc
-    elif kind == "biaxial":
-        strength = fc + 3.0 * ld["confining"]
-    else:
-        strength = 0.42 * min(m["sigma_cn"], m["tau_cs"]) + 0.6 * ld["normal_stress"]
-    # a shear box deforms in shear (G ~ E / 2.5): its peak "strain" (displacement / width) is larger
-    eps_peak = strength / E * (2.5 if kind == "shear" else 1.0)
-    # Brazilian: the platen strain at failure is ~3x sigma_t / E (load concentrates at the platens)
-    if kind == "brazilian":
-        eps_peak *= 3.0
-    return {"E": E, "strength": strength, "eps_peak": eps_peak}
+def estimates(spec: dict, kinds=KINDS) -> dict:
+    """Rough macro values used only to set rates, sampling and limits (never reported): E from
+    table 9 (K_E ~ 1.5), the strength and the peak strain from the test kind's estimate."""
+    m, test = spec["micro"], kinds[spec["kind"]]
+    E = eq.e_line(m["E_c"], eq.rr(m["ratio"]), K_E_ESTIMATE)
+    strength = test.strength(m, spec["loading"])
+    return {"E": E, "strength": strength, "eps_peak": strength / E * test.peak_strain_factor}
 
 
-def loading_rate(spec: dict) -> dict:
+def loading_rate(spec: dict, kinds=KINDS) -> dict:
     """Strain rate (1/s) and platen speed (m/s) from the quasi-static criterion above."""
-    width, height = specimen_size(spec)
+    width, height = specimen_size(spec, kinds)
     m = spec["micro"]
-    est = estimates(spec)
+    est = estimates(spec, kinds)
     rho_bulk = m["density"] * (1.0 - m["porosity"])
     c = math.sqrt(est["E"] / rho_bulk)
-    length = width if spec["kind"] == "shear" else height
+    length = width if kinds[spec["kind"]].loads_width else height
     transit = length / c
     rate = est["eps_peak"] / (TRANSITS_TO_PEAK * transit) * spec["numerics"]["rate_factor"]
     return {"strain_rate": rate, "velocity": rate * length, "wave_speed": c, "transit_time": transit,
@@ -232,36 +180,25 @@ def loading_rate(spec: dict) -> dict:
 
 # --- templates ------------------------------------------------------------------------------
 
-def template_for(spec: dict) -> str:
-    kind = spec["kind"]
-    if kind == "packing":
-        return "packing.py.j2"
-    if kind not in TESTS:
-        raise InputError(f"unknown test {kind!r}; choose one of {', '.join(TESTS)}")
-    return f"{kind}.py.j2"
-
-
-def context(spec: dict, output: str, packing_path: str | None, run_key: str, template_hash: str) -> dict:
-    """Everything a test template reads; every value is baked into the rendered script."""
-    from .spec import canonical_json
-
+def context(spec: dict, output: str, packing_path: str | None, run_key: str, template_hash: str,
+            kinds=KINDS) -> dict:
+    """Everything a test template reads; every value is baked into the rendered script.
+    The model's constants come from ``equations`` (thickness, bond gap, locked-in stress)."""
     if spec["kind"] == "packing":
         return {"spec_json": canonical_json(spec), "output": str(output), "run_key": run_key,
-                "template_hash": template_hash}
+                "template_hash": template_hash, "thickness": eq.THICKNESS}
     m, ld, nm = spec["micro"], spec["loading"], spec["numerics"]
-    sc = spec.get("scene") or scene_values(spec)
+    sc = spec.get("scene") or scene_values(spec, kinds)
     return {
-        "spec": spec,
         "spec_json": canonical_json(spec),
         "kind": spec["kind"],
         "output": str(output),
         "packing_path": str(packing_path),
-        "packing_key": spec.get("packing_key") or run_key_of_packing(spec),
+        "packing_key": spec.get("packing_key") or genesis.packing_key(packing_spec(spec, kinds)),
         "run_key": run_key,
         "template_hash": template_hash,
         "seed": int(spec["seed"]),
-        "micro": m,
-        "thickness": THICKNESS,
+        "thickness": eq.THICKNESS,
         "confining": ld["confining"],
         "normal_stress": ld["normal_stress"],
         "elastic_only": bool(ld["elastic_only"]),
@@ -272,14 +209,14 @@ def context(spec: dict, output: str, packing_path: str | None, run_key: str, tem
     }
 
 
-def scene_values(spec: dict) -> dict:
+def scene_values(spec: dict, kinds=KINDS) -> dict:
     """The values derived from the spec by this module's rules (sizes, rate, limits, sampling).
 
     test_spec stores them in ``spec["scene"]``, so they are part of the run's key: changing a rule
     here (e.g. TRANSITS_TO_PEAK) makes new runs instead of reusing results made under the old rule.
     """
-    width, height = specimen_size(spec)
-    rate = loading_rate(spec)
+    width, height = specimen_size(spec, kinds)
+    rate = loading_rate(spec, kinds)
     m = spec["micro"]
     time_to_peak = rate["eps_peak_est"] / rate["strain_rate"]  # s of simulated time to the estimated peak
     return {
@@ -293,30 +230,9 @@ def scene_values(spec: dict) -> dict:
         "wave_speed": rate["wave_speed"],
         "transit_time": rate["transit_time"],
         "transits_to_peak": TRANSITS_TO_PEAK,
-        "bond_gap": _genesis_value("BOND_GAP", BOND_GAP),
-        "locked_stress": _genesis_value("SIGMA0", LOCKED_STRESS),
+        "bond_gap": eq.BOND_GAP,
+        "locked_stress": eq.LOCKED_STRESS,
         "grip": 2.0 * m["rmin"] * m["ratio"],   # tension grips: disks within one Rmax-diameter of an edge
         "strain_limit": STRAIN_LIMIT * rate["eps_peak_est"],
         "sample_time": time_to_peak / SAMPLES_TO_PEAK,
     }
-
-
-def _genesis_value(name: str, default: float) -> float:
-    try:
-        from . import genesis
-    except ImportError:
-        return default
-    return float(getattr(genesis, name, default))
-
-
-def run_key_of_packing(spec: dict) -> str:
-    """The packing's key, as the runner names its folder (a test's key depends on it, not on a path)."""
-    from .spec import run_key
-    from .templates import template_hash
-
-    pspec = packing_spec(spec)
-    try:
-        th = template_hash(template_for(pspec))
-    except Exception:  # packing template not there yet: key from the spec alone
-        th = ""
-    return run_key(pspec, th)

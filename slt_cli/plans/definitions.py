@@ -21,6 +21,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from ..engine import scenes
+from ..engine.kinds import KINDS
 from ..errors import InputError
 from ..paths import PLANS
 
@@ -81,8 +82,8 @@ class PlanFile(_Strict):
     @field_validator("test")
     @classmethod
     def _test(cls, v):
-        if v not in scenes.TESTS:
-            raise ValueError(f"unknown test {v!r}; choose one of {', '.join(scenes.TESTS)}")
+        if v not in KINDS:
+            raise ValueError(f"unknown test {v!r}; choose one of {', '.join(KINDS.names)}")
         return v
 
 

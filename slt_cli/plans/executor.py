@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..engine import runner
+from ..engine.kinds import KINDS
 from ..engine.profile import YadeProfile
 from ..errors import SetupError
 from ..options import DEFAULT_WORKERS
@@ -96,7 +97,8 @@ def _error_result(spec: dict, err: Exception, out_dir: Path) -> runner.RunResult
 def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
             profile: YadeProfile | None = None, timeout: float | None = None, retries: int = 0,
             template_root=None, on_result: Callable[[Outcome], None] | None = None,
-            on_packing: Callable[[runner.RunResult | None], None] | None = None) -> list[Outcome]:
+            on_packing: Callable[[runner.RunResult | None], None] | None = None,
+            kinds=KINDS) -> list[Outcome]:
     """Run every (plan, spec) not finished yet; one failure never stops the others.
 
     Distinct packings are submitted first, so the workers build them in parallel instead of
@@ -107,7 +109,7 @@ def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
     items = list(items)
     out_dir = Path(out_dir)
     profile = profile or YadeProfile.load()
-    kw = dict(profile=profile, timeout=timeout, template_root=template_root, retries=retries)
+    kw = dict(profile=profile, timeout=timeout, template_root=template_root, retries=retries, kinds=kinds)
     outcomes: list[Outcome] = []
     lock = threading.Lock()
     runner.reset_stop()  # a previous, interrupted plan in this process must not block this one
@@ -115,7 +117,7 @@ def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
         packings: dict[str, dict] = {}
         for _, spec in items:
             try:
-                planned = runner.plan_run(spec, template_root)
+                planned = runner.plan_run(spec, template_root, kinds)
             except SetupError:
                 continue  # reported by its own run below
             if planned.packing is not None and not planned.packing.result_path(out_dir).exists():

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import equations
 from . import fit as fitmod
 
 
@@ -150,7 +151,7 @@ def figures(plan: str, frame, result: fitmod.FitResult, folder) -> list[Path]:
             cells = {c.coefficient: c.value for c in result.cells}
             if {"b_s", "c_s", "d_s"} <= set(cells):
                 mu = np.linspace(env["mu"].min(), env["mu"].max(), 100)
-                ax.plot(mu, fitmod.eq26(mu, cells["b_s"], cells["c_s"], cells["d_s"]), "-", label="eq. 26 fit")
+                ax.plot(mu, equations.eq26(mu, cells["b_s"], cells["c_s"], cells["d_s"]), "-", label="eq. 26 fit")
             ax.set(xlabel="μ (-)", ylabel="tan φ (-)", title=f"plan H: tan φ vs μ (fig. 15), {at}")
             _legend(ax)
             _save(fig, folder, "fig15_tanphi_vs_mu.png", out)

@@ -15,6 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import equations as eq
+from ..engine.parse import mohr_coulomb as envelope
+
 # Strength-ratio bins of tables 7 and 12 (tau_cs/sigma_cn); [1, 1] gives only a + b.
 BINS = [(0.25, 0.428), (0.5, 0.714), (1.0, 1.0), (1.4, 2.0), (2.33, 5.0), (6.0, 14.0)]
 BIN_TOL = 0.005           # 0.4286 (30/70) belongs to 0.25-0.428 as printed
@@ -76,12 +79,8 @@ def curve(f, x, y, p0, bounds=(-np.inf, np.inf)) -> tuple[np.ndarray, float]:
 def mohr_coulomb(normal_stresses, peaks) -> tuple[float, float, float]:
     """(c, tan(phi), R^2) of tau = c + sigma tan(phi) over a test's normal stresses (same units as in)."""
     sn, tp = np.asarray(normal_stresses, float), np.asarray(peaks, float)
-    try:  # the parser's fit is the one `slt run` reports; R^2 is ours
-        from ..engine.parse import mohr_coulomb as envelope
-        c, phi = envelope(sn, tp)
-        tanphi = math.tan(phi)
-    except ImportError:
-        (c, tanphi), _ = linear(np.column_stack([np.ones_like(sn), sn]), tp)
+    c, phi = envelope(sn, tp)  # the parser's fit is the one `slt run` reports; R^2 is ours
+    tanphi = math.tan(phi)
     return float(c), float(tanphi), r_squared(tp, c + tanphi * sn)
 
 
@@ -91,7 +90,7 @@ def _ok(frame, column: str):
 
 
 def _rr(ratio):
-    return 1.0 / (1.0 + np.asarray(ratio, float))
+    return eq.rr(np.asarray(ratio, float))
 
 
 def _geo_label(rmin, ratio, sr=None) -> str:
@@ -141,16 +140,12 @@ def fit_F(frame) -> FitResult:
 
 # --- plan B: eqs. 9 and 10 per geometry ----------------------------------------------------------
 
-def eq10(kk, c, d):
-    return c + c ** 3 / (kk + d)
-
-
 def fit_B(frame) -> FitResult:
     res = FitResult("B")
     for (rmin, ratio), g in frame.groupby(GEOMETRY, sort=True):
         g = _ok(g, "sigma_t_MPa")
         kk = g["kk"].to_numpy(float)
-        RR = 1.0 / (1.0 + ratio)
+        RR = eq.rr(ratio)
         if not _enough(res, _distinct(kk), 3, f"eqs. 9, 10 at {_geo_label(rmin, ratio)} (distinct kk)"):
             continue
         k9 = g["sigma_t_MPa"].to_numpy(float) / (g["sigma_cn_MPa"].to_numpy(float) * RR)
@@ -159,7 +154,7 @@ def fit_B(frame) -> FitResult:
                       Cell("table05", "b_D", b, r2, len(g), "B", "9", rmin, ratio)]
         k10 = g["sigma_t_MPa"].to_numpy(float) / (g["sigma_cn_MPa"].to_numpy(float) * (1 - RR))
         try:
-            (c, d), r2 = curve(eq10, kk, k10, p0=(0.7, 1.0),
+            (c, d), r2 = curve(eq.eq10_k, kk, k10, p0=(0.7, 1.0),
                                bounds=([1e-3, -kk.min() + 1e-3], [10.0, 100.0]))
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan B: eq. 10 at {_geo_label(rmin, ratio)} did not converge ({err})")
@@ -229,20 +224,12 @@ def fit_G(frame) -> FitResult:
 
 # --- plan D: eqs. 12/13 (fc), 16 (E), 19 (nu) ----------------------------------------------------
 
-def eq16(kk, e, f, g):
-    return e + f / (kk + g)
-
-
-def eq19(kk, h):
-    return (kk - 1.0) / (h * kk + 1.0)
-
-
 def fit_D(frame) -> FitResult:
     res = FitResult("D")
     for (rmin, ratio, sr), g in frame.groupby(GEOMETRY + ["strength_ratio"], sort=True):
         g = _ok(g, "fc_MPa")
         kk = g["kk"].to_numpy(float)
-        RR = 1.0 / (1.0 + ratio)
+        RR = eq.rr(ratio)
         label = _geo_label(rmin, ratio, sr)
         fc = g["fc_MPa"].to_numpy(float)
         if sr <= EQ13_MAX_RATIO + 1e-9:
@@ -266,9 +253,9 @@ def fit_D(frame) -> FitResult:
         kk = g["kk"].to_numpy(float)
         if not _enough(res, _distinct(kk), 4, f"eq. 16 at {_geo_label(rmin, ratio)} (distinct kk)"):
             continue
-        y = g["E_GPa"].to_numpy(float) / (2.0 * g["E_c_GPa"].to_numpy(float) / (1.0 + ratio))
+        y = g["E_GPa"].to_numpy(float) / (2.0 * g["E_c_GPa"].to_numpy(float) * eq.rr(ratio))
         try:
-            (e, f, gg), r2 = curve(eq16, kk, y, p0=(0.4, 2.5, 2.5),
+            (e, f, gg), r2 = curve(eq.eq16_shape, kk, y, p0=(0.4, 2.5, 2.5),
                                    bounds=([-10.0, -100.0, -kk.min() + 1e-3], [10.0, 100.0, 100.0]))
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan D: eq. 16 at {_geo_label(rmin, ratio)} did not converge ({err})")
@@ -282,7 +269,7 @@ def fit_D(frame) -> FitResult:
         if not _enough(res, _distinct(kk), 2, f"eq. 19 at {_geo_label(rmin, ratio, sr)} (distinct kk)"):
             continue
         try:
-            (h,), r2 = curve(eq19, kk, g["nu"].to_numpy(float), p0=(2.0,), bounds=([0.0], [50.0]))
+            (h,), r2 = curve(eq.eq19, kk, g["nu"].to_numpy(float), p0=(2.0,), bounds=([0.0], [50.0]))
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan D: eq. 19 at {_geo_label(rmin, ratio, sr)} did not converge ({err})")
             continue
@@ -291,10 +278,6 @@ def fit_D(frame) -> FitResult:
 
 
 # --- plan H: eq. 26 per geometry; plans E and I: no regression -----------------------------------
-
-def eq26(mu, b, c, d):
-    return b * (1.0 - c / (mu + d))
-
 
 def fit_H(frame) -> FitResult:
     res = FitResult("H")
@@ -309,7 +292,7 @@ def fit_H(frame) -> FitResult:
             # bounds keep the three poorly separable parameters in the paper's order of magnitude
             # (table 13: b 0.65-0.81, c 0.11-0.92, d 0.42-2.31); with 7 mu values and noisy phi
             # they trade off freely otherwise
-            (b, c, d), r2 = curve(eq26, mu, g["tan_phi"].to_numpy(float), p0=(0.7, 0.5, 1.0),
+            (b, c, d), r2 = curve(eq.eq26, mu, g["tan_phi"].to_numpy(float), p0=(0.7, 0.5, 1.0),
                                   bounds=([0.0, -5.0, -mu.min() + 1e-3], [5.0, 5.0, 20.0]))
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan H: eq. 26 at {_geo_label(rmin, ratio)} did not converge ({err})")

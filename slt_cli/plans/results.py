@@ -14,22 +14,16 @@ import json
 import math
 from pathlib import Path
 
+from ..engine.kinds import KINDS
+from ..engine.parse import macro_properties
 from ..engine.spec import canonical_json
 from ..errors import SltError
 from . import definitions
 
 INPUTS = ["rmin_mm", "ratio", "sigma_cn_MPa", "tau_cs_MPa", "strength_ratio", "kk", "E_c_GPa", "mu",
           "porosity", "normal_stress_MPa", "confining_MPa"]
-# macro property (SI, parse's name) -> (column, factor from SI)
-OUTPUTS = {
-    "sigma_t": ("sigma_t_MPa", 1e-6),
-    "fc": ("fc_MPa", 1e-6),
-    "E": ("E_GPa", 1e-9),
-    "nu": ("nu", 1.0),
-    "tau_peak": ("tau_peak_MPa", 1e-6),
-    "peak_deviator": ("peak_deviator_MPa", 1e-6),
-    "sigma1_peak": ("sigma1_peak_MPa", 1e-6),
-}
+# macro property (SI, parse's name) -> (column, factor from SI): every test kind's outputs
+OUTPUTS = KINDS.outputs()
 RUN_INFO = ["status", "reason", "wall_time_s", "steps", "coordination", "n_disks", "n_bonds",
             "broken_normal", "broken_shear", "stop_reason"]
 COLUMNS = (["plan", "index", "run_key", "kind", "profile", "seed"] + INPUTS
@@ -141,10 +135,6 @@ def _broken(path: Path) -> dict:
 
 
 def _props(path: Path) -> dict:
-    try:
-        from ..engine.parse import macro_properties
-    except ImportError:
-        return {"status": "failed", "reason": "engine.parse is not available to read the result"}
     try:
         props = dict(macro_properties(path))
         props.update(_broken(path))

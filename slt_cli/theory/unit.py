@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from ..equations import rr
 from ..errors import InputError
 
 DEFAULT_RATIO = 1.67  # Rmax/Rmin of table 3 (the paper's constant for plans C-I)
@@ -48,9 +49,7 @@ def n_of(theta_deg: float, kk: float) -> float:
     return (1.0 + s * s) * kk + c * c
 
 
-def rr_of(ratio: float) -> float:
-    """RR = 1/(1 + Rmax/Rmin) = Rmin/L (section 1.2, after eq. 7)."""
-    return 1.0 / (1.0 + ratio)
+rr_of = rr  # RR = 1/(1 + Rmax/Rmin) = Rmin/L (equations.rr)
 
 
 # ------------------------------------------------------------------------ contact forces, eqs. 6-8

@@ -55,12 +55,11 @@ class FakeYade:
 
 @pytest.fixture
 def fake_yade(tmp_path, monkeypatch):
-    """The fake interpreter as SLT_YADE_PYTHON, and the fixture scene in place of scenes."""
+    """The fake interpreter as SLT_YADE_PYTHON (hand ``scene.KINDS`` to what runs, see scene.py)."""
     fake = FakeYade(tmp_path / "fake", monkeypatch)
     for k, v in fake.env().items():
         monkeypatch.setenv(k, v)
     monkeypatch.chdir(tmp_path)  # no stray ./slt.toml
-    scene.install(monkeypatch)
     from slt_cli.engine import runner
     runner.reset_stop()
     yield fake

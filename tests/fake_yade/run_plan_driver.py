@@ -13,9 +13,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from fake_yade import scene  # noqa: E402
-
-scene.install_plain()
-
 from slt_cli.commands import run_plan  # noqa: E402
 
 ITEMS = [(plan, spec) for plan, spec in json.loads(Path(os.environ["FAKE_PLAN_FILE"]).read_text())]
@@ -27,4 +24,4 @@ signal.signal(signal.SIGINT, signal.default_int_handler)
 
 from slt_cli.cli import main  # noqa: E402
 
-main(sys.argv[1:])
+main(sys.argv[1:], obj={"kinds": scene.KINDS})

@@ -1,7 +1,9 @@
-"""A tiny stand-in for ``slt_cli.engine.scenes`` over the fixture templates in ./templates.
+"""A tiny stand-in for the registry of test kinds (``slt_cli.engine.kinds.KINDS``) over the fixture
+templates in ./templates.
 
-Tests install it with ``install(monkeypatch)`` so the runner's tests depend only on the
-scene contract (docs/architecture.md), not on the real scenes' current state.
+Tests hand ``KINDS`` to the runner (``kinds=scene.KINDS``), to the executor, or to the CLI
+(``CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})``), so the runner's tests depend only on
+the registry's contract (docs/architecture.md), not on the real scenes' current state.
 """
 
 from __future__ import annotations
@@ -39,14 +41,12 @@ def context(spec, output, packing_path, run_key, template_hash) -> dict:
             "template_hash": template_hash}
 
 
-def install(monkeypatch) -> None:
-    from slt_cli.engine import scenes
-    for name in ("packing_spec", "template_for", "context"):
-        monkeypatch.setattr(scenes, name, globals()[name])
+class FakeKinds:
+    """The three calls the runner makes of a registry, over the fixture templates."""
+
+    packing_spec = staticmethod(packing_spec)
+    template_for = staticmethod(template_for)
+    context = staticmethod(context)
 
 
-def install_plain() -> None:
-    """The same, without pytest (for the run-plan driver subprocess)."""
-    from slt_cli.engine import scenes
-    for name in ("packing_spec", "template_for", "context"):
-        setattr(scenes, name, globals()[name])
+KINDS = FakeKinds()
