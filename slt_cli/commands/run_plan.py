@@ -20,8 +20,8 @@ from ..options import (json_option, kinds_of, out_option, profile_option, seed_o
 from ..engine import runner
 from ..engine.kinds import KINDS
 from ..engine.profile import YadeProfile
-from ..errors import RunError, SetupError
-from ..plans import costs
+from ..errors import RunError
+from ..plans import costs, definitions, results
 from ..plans.executor import execute, make_executor
 
 EXIT_INTERRUPTED = 130
@@ -29,20 +29,12 @@ EXIT_INTERRUPTED = 130
 
 def expand_spec(spec_str: str, profile: str, seed: int) -> list[tuple[str, dict]]:
     """(plan, spec) for every run of SPEC, from slt_cli.plans.definitions.expand."""
-    try:
-        from ..plans import definitions
-    except ImportError as err:
-        raise SetupError("plan definitions are missing (slt_cli/plans/definitions.py); "
-                         "reinstall slt with `make setup`") from err
     return [(str(plan), spec) for plan, spec in definitions.expand(spec_str, profile=profile, seed=seed)]
 
 
 def _consolidator():
-    try:
-        from ..plans import results
-    except ImportError:
-        return None
-    return getattr(results, "consolidate", None)
+    """The table writer after a plan ran (a seam: tests of made-up plans turn it off)."""
+    return results.consolidate
 
 
 def _params(spec: dict) -> dict:
