@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from slt_cli.plans import figures, fit, synthetic
+from fake_yade import synthetic
+from slt_cli.plans import figures, fit
 
 
 @pytest.mark.parametrize("plan", ["A", "BR", "B", "C", "D", "E", "F", "G", "H", "I"])

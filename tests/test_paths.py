@@ -8,7 +8,8 @@ from click.testing import CliRunner
 
 from slt_cli import paths
 from slt_cli.cli import cli
-from slt_cli.plans import results, synthetic
+from fake_yade import synthetic
+from slt_cli.plans import results
 
 
 def _tree_digest(folder):
