@@ -7,7 +7,7 @@ export REPORT.json`` calls ``write`` on any report.  Three files (docs/export.md
   specimen the set was verified on and what it gave;
 - ``final_set_yade.py``: the final set's UCS script exactly as slt ran it, with the packing's disks
   embedded instead of a path, writing beside itself, and printing fc and E measured as the report
-  measures them (``engine/parse.py``'s functions, copied in): Debian's ``/usr/bin/python3.11`` with
+  measures them (``engine/series.py``'s functions, copied in): Debian's ``/usr/bin/python3.11`` with
   YADE's py folder on PYTHONPATH runs it, no slt needed;
 - ``final_set_pfc2d.txt``: the set as PFC2D (6.0 and later) linear contact bond commands, with the
   CBM <-> YADE mapping.  PFC is commercial: the listing is written from its documentation, not tested.
@@ -96,7 +96,8 @@ def _plain(attrs) -> dict:
 # --- micro.json ---------------------------------------------------------------------------
 
 def micro_doc(doc: dict, base: Path | None = None) -> dict:
-    from .engine.scenes import MICRO_DEFAULTS, THICKNESS
+    from .engine.scenes import MICRO_DEFAULTS
+    from .equations import THICKNESS
 
     fin = final(doc)
     result = final_ucs_run(doc, base)
@@ -167,7 +168,7 @@ OUTPUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), {output!r})
 
 MEASURE = '''
 
-# ---- slt export: fc and E measured as the report measures them (slt_cli/engine/parse.py) ----
+# ---- slt export: fc and E measured as the report measures them (slt_cli/engine/series.py) ----
 E_WINDOW = {window!r}
 REPORT = {report!r}
 
@@ -219,7 +220,7 @@ def _assigned(text: str, name: str) -> re.Match:
 
 
 def yade_script(doc: dict, base: Path | None = None) -> str:
-    from .engine import parse
+    from .engine import series
 
     fin = final(doc)
     result = final_ucs_run(doc, base)
@@ -245,8 +246,8 @@ def yade_script(doc: dict, base: Path | None = None) -> str:
     head = HEADER.format(version=__version__, rock=doc.get("name"), set=fin.get("set"),
                          profile=s.get("profile"), seed=s.get("seed"), n=n, output=UCS_OUTPUT,
                          fc_mpa=sim["fc"] / 1e6, e_gpa=sim["E"] / 1e9)
-    functions = "\n\n".join(inspect.getsource(f) for f in (parse._crossing, parse._at, parse.elastic_window))
-    tail = MEASURE.format(window=tuple(parse.E_WINDOW), report={"fc": sim["fc"], "E": sim["E"]},
+    functions = "\n\n".join(inspect.getsource(f) for f in (series._crossing, series._at, series.elastic_window))
+    tail = MEASURE.format(window=tuple(series.E_WINDOW), report={"fc": sim["fc"], "E": sim["E"]},
                           functions=functions)
     return head + text + tail
 

@@ -139,11 +139,12 @@ def test_final_set_yade_py_run_by_hand_reproduces_fc_and_E(tmp_path):
 
 
 def test_calibrate_writes_the_export_files_into_its_report_folder(fake_yade, tmp_path):  # noqa: F811
+    from fake_yade import scene
     from fake_yade.fixtures import TEMPLATE_ROOT
     from slt_cli.paths import EXAMPLES
     res = CliRunner().invoke(cli, ["calibrate", str(EXAMPLES / "sandstone.yaml"), "--profile", "smoke",
                                    "--max-iter", "1", "--out", str(tmp_path / "out"), "--json",
-                                   "--template-root", TEMPLATE_ROOT])
+                                   "--template-root", TEMPLATE_ROOT], obj={"kinds": scene.KINDS})
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
     folder = tmp_path / "out" / "calibrate" / "sandstone"
