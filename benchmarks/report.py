@@ -6,7 +6,7 @@ import math
 
 from slt_cli.engine.scenes import TRANSITS_TO_PEAK
 
-from .extrapolate import fmt_duration
+from slt_cli.units import fmt_duration
 
 M, X = "measured", "extrapolated"
 
@@ -156,7 +156,7 @@ def model_section(data: dict) -> list[str]:
            "A test run's cost is taken as proportional to N·L/Rmin (disks × loaded length / smallest "
            "radius: the loading lasts a fixed number of wave transits of the specimen and the time step "
            "goes with Rmin), scaled from the measured fast run of the same kind "
-           "(`benchmarks/extrapolate.py`). Check: the fast runs predicted from the smoke runs "
+           "(`slt_cli/engine/costs.py`). Check: the fast runs predicted from the smoke runs "
            "(a factor of ~4–6 in disks).", ""]
     if rows:
         out += _table(["test", "smoke (" + M + ") s", "fast predicted (" + X + ") s",
@@ -216,7 +216,7 @@ def measured_plans_section(data: dict) -> list[str]:
                      r["workers"], fmt_duration(r["wall_s"]), fmt_duration(r["cpu_s"]),
                      fmt_duration(r["cpu_s"] / r["workers"]),
                      fmt_duration(e.get("estimate_s")), r.get("measured_at", "")])
-    out += ["Run with `plans.executor.execute` on a `LocalExecutor`, as `slt run-plan` runs it. "
+    out += ["Run with `engine.executor.execute` on a `LocalExecutor`, as `slt run-plan` runs it. "
             "CPU / workers is what the plan would take on otherwise idle cores.", ""]
     out += _table(["plan", "runs", "run fresh", "statuses", "workers", "wall (" + M + ")",
                    "CPU of all runs (" + M + ")", "CPU / workers", "estimate (" + X + ", section 3)",

@@ -7,7 +7,7 @@
 Measured (with the real runner, `slt_cli.engine.runner.run_one`, one run at a time, each in a process
 of its own so that its CPU time and peak RSS are its own): one run of each test kind and its packing per
 profile; UCS at several profiles, seeds and loading rates (accuracy vs time); with --run-plans, whole
-plans on --workers workers.  Extrapolated (benchmarks/extrapolate.py): every plan A–I and BR at the fast
+plans on --workers workers.  Extrapolated (benchmarks/costs.py): every plan A–I and BR at the fast
 profile from those runs.  Raw numbers go to DIR/measurements.json; a rerun reuses every finished run and
 its recorded measurement (runs found finished without one are shown as cached, not timed).
 """
@@ -28,7 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import extrapolate, report  # noqa: E402
+from benchmarks import report  # noqa: E402
+from slt_cli.engine import costs  # noqa: E402
+from slt_cli.files import write_atomic  # noqa: E402
+from slt_cli.units import fmt_duration  # noqa: E402
 
 MEASURE = Path(__file__).with_name("measure_one.py")
 KINDS = ("tension", "brazilian", "ucs", "ucs-elastic", "shear", "biaxial")
@@ -90,9 +93,7 @@ class Bench:
         mine = [r for r in self.data.get("accuracy", []) if ("accuracy", _ident(r)) in self.touched]
         merged["accuracy"] = merge_rows(disk.get("accuracy", self.data.get("accuracy", [])), mine)
         self.data = merged
-        tmp = self.path.with_name(f"{self.path.name}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(self.data, indent=1, sort_keys=True, default=str))
-        os.replace(tmp, self.path)
+        write_atomic(self.path, json.dumps(self.data, indent=1, sort_keys=True, default=str))
 
     def measure(self, spec: dict) -> dict:
         """One run (test or packing): the recorded measurement if it finished before, else run it now."""
@@ -229,7 +230,8 @@ def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
 
 
 def run_plans(bench: Bench, names, workers: int) -> None:
-    from slt_cli.plans import definitions, executor
+    from slt_cli.engine import executor
+    from slt_cli.plans import definitions
 
     for name in names:
         items = definitions.expand(name, profile="fast")
@@ -263,15 +265,16 @@ def run_plans(bench: Bench, names, workers: int) -> None:
 # -- extrapolation (b) -------------------------------------------------------------------------
 def loaded_length(spec: dict) -> float:
     from slt_cli.engine import scenes
+    from slt_cli.engine.kinds import KINDS
 
     width, height = scenes.specimen_size(spec)
-    return width if spec["kind"] == "shear" else height
+    return width if KINDS[spec["kind"]].loads_width else height
 
 
 def units_of(spec: dict) -> float:
     from slt_cli.engine import scenes
 
-    return extrapolate.work_units(scenes.estimated_disks(spec), loaded_length(spec), spec["micro"]["rmin"])
+    return costs.work_units(scenes.estimated_disks(spec), loaded_length(spec), spec["micro"]["rmin"])
 
 
 def cost_of(rec: dict) -> tuple[float | None, str]:
@@ -309,12 +312,12 @@ def extrapolate_plans(data: dict, workers: int, profile: str = "fast") -> dict:
             # what the reference kind costs at `profile` (equal to `cost` when measured there)
             profile_units = units_of(kind_spec(label, profile))
             refs[rec["kind"]]["profile_units"] = profile_units
-            refs[rec["kind"]]["profile_cost"] = extrapolate.scaled_cost(
+            refs[rec["kind"]]["profile_cost"] = costs.scaled_cost(
                 refs[rec["kind"]]["cost"], refs[rec["kind"]]["units"], profile_units)
     pack_points = [(r["n_disks"], cost_of(r)[0]) for r in runs.values()
                    if r.get("kind") == "packing" and r.get("status") == "ok" and r.get("n_disks")
                    and cost_of(r)[0]]
-    law = extrapolate.power_law(pack_points) if pack_points else None
+    law = costs.power_law(pack_points) if pack_points else None
     plans = []
     all_runs: dict[str, float] = {}
     all_packs: dict[str, float] = {}
@@ -330,13 +333,13 @@ def extrapolate_plans(data: dict, workers: int, profile: str = "fast") -> dict:
                 continue
             kinds[spec["kind"]] = kinds.get(spec["kind"], 0) + 1
             ref = refs.get(spec["kind"])
-            seen[planned.key] = (extrapolate.scaled_cost(ref["cost"], ref["units"], units_of(spec))
+            seen[planned.key] = (costs.scaled_cost(ref["cost"], ref["units"], units_of(spec))
                                  if ref else None)
             disks.append(units_of(spec))
             if planned.packing is not None and planned.packing.key not in packs:
                 ps = planned.packing.spec
                 n = genesis.estimate_disks(ps["width"], ps["height"], ps["rmin"], ps["ratio"], ps["porosity"])
-                packs[planned.packing.key] = extrapolate.packing_cost(*law, n) if law else None
+                packs[planned.packing.key] = costs.power_law_cost(*law, n) if law else None
         known = [c for c in seen.values() if c is not None]
         pknown = [c for c in packs.values() if c is not None]
         complete = len(known) == len(seen) and len(pknown) == len(packs)
@@ -346,13 +349,13 @@ def extrapolate_plans(data: dict, workers: int, profile: str = "fast") -> dict:
         plans.append({
             "plan": name, "kinds": kinds, "runs": len(seen), "packings": len(packs),
             "tests_s": sum(known) if known else None, "packings_s": sum(pknown) if pknown else None,
-            "estimate_s": extrapolate.plan_estimate(known, pknown, workers) if complete else None,
+            "estimate_s": costs.plan_seconds(known, pknown, workers) if complete else None,
             "naive_s": (sum(refs[k]["profile_cost"] * n for k, n in kinds.items()) / workers
                         if all(k in refs for k in kinds) else None),
             "max_units_ratio": (max(disks) / min(ref_units)) if ref_units and disks else None,
             "complete": complete,
         })
-    total = (extrapolate.plan_estimate(list(all_runs.values()), list(all_packs.values()), workers)
+    total = (costs.plan_seconds(list(all_runs.values()), list(all_packs.values()), workers)
              if all(p["complete"] for p in plans) else None)
     return {"profile": profile, "workers": workers, "refs": refs, "packing_law": law,
             "packing_points": pack_points, "plans": plans, "total_s": total,
@@ -375,7 +378,7 @@ def model_check(data: dict) -> list[dict]:
         cf, bf = cost_of(rf)
         if cs is None or cf is None or bs != bf:
             continue
-        pred = extrapolate.scaled_cost(cs, units_of(kind_spec(label, "smoke")), units_of(kind_spec(label, "fast")))
+        pred = costs.scaled_cost(cs, units_of(kind_spec(label, "smoke")), units_of(kind_spec(label, "fast")))
         out.append({"kind": label, "smoke_s": cs, "predicted_fast_s": pred, "measured_fast_s": cf,
                     "basis": bs, "ratio": cf / pred})
     return out
@@ -483,7 +486,7 @@ def main(argv=None) -> int:
     print(f"wrote {out}")
     for p in data["extrapolation"]["plans"]:
         print(f"  plan {p['plan']:2s} {p['runs']:4d} runs {p['packings']:3d} packings: "
-              f"estimate {extrapolate.fmt_duration(p['estimate_s'])} on {args.workers} workers (extrapolated)")
+              f"estimate {fmt_duration(p['estimate_s'])} on {args.workers} workers (extrapolated)")
     return 0
 
 

@@ -40,3 +40,9 @@ class TableError(SltError):
     """A lookup outside a table's range, or a missing coefficient."""
 
     exit_code = 2
+
+
+class Interrupted(SltError):
+    """Ctrl-C or SIGTERM stopped the command; ``str(err)`` says what was kept and how to resume."""
+
+    exit_code = 130  # 128 + SIGINT, as a shell reports an interrupted command

@@ -23,6 +23,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import InputError
+from .files import write_atomic
 
 FILES = {"json": "micro.json", "yade": "final_set_yade.py", "pfc2d": "final_set_pfc2d.txt"}
 TARGETS = tuple(FILES)
@@ -306,11 +307,7 @@ def write(doc: dict, folder: Path, targets=TARGETS, base: Path | None = None) ->
             text = yade_script(doc, base)
         else:
             text = pfc2d_listing(doc, base)
-        path = folder / FILES[t]
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-        made[t] = path
+        made[t] = write_atomic(folder / FILES[t], text)
     return made
 
 

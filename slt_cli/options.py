@@ -8,10 +8,9 @@ from pathlib import Path
 
 import click
 
+from .engine.executor import DEFAULT_WORKERS
 from .engine.kinds import KINDS, PROFILES
-
-DEFAULT_OUT = Path("slt-out")
-DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
+from .paths import DEFAULT_OUT
 
 
 def profile_option(default: str | None = "fast",

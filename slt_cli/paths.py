@@ -21,6 +21,7 @@ TEMPLATES = ROOT / "yade_templates"
 EXAMPLES = ROOT / "examples"
 
 FIT_TO = Path("tables") / "yade"  # slt fit's default output, relative to the working directory
+DEFAULT_OUT = Path("slt-out")  # where runs, packings and plan tables go, relative to the working directory
 NAMES = ("paper", "yade")
 
 

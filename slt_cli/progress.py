@@ -3,7 +3,7 @@
 ``shown(as_json)`` is the one rule: a bar appears when stderr is a terminal and the output is not
 ``--json`` (pipes, logs and CI stay clean).  ``runs_bar`` counts finished runs of a batch (tqdm's own
 ETA from the rate); ``one_run`` shows a single run's elapsed time against its estimated cost
-(``plans.costs``: measured median or guess, said in the bar), since a run reports nothing until it ends.
+(``engine.costs``: measured median or guess, said in the bar), since a run reports nothing until it ends.
 """
 
 from __future__ import annotations

@@ -131,3 +131,17 @@ def fmt_mm(m: float, digits: int = 4) -> str:
 def fmt_stress(pa: float, digits: int = 3) -> str:
     """MPa for strengths, GPa from 1 GPa up (moduli)."""
     return fmt_gpa(pa, digits) if abs(pa) >= 1e9 else fmt_mpa(pa, digits)
+
+
+def fmt_duration(seconds: float | None) -> str:
+    """'42 s', '23 min', '2.1 h', '4.0 d' (what a person reads at a glance); 'n/a' when unknown."""
+    if seconds is None or (isinstance(seconds, float) and math.isnan(seconds)):
+        return "n/a"
+    s = float(seconds)
+    if s < 90:
+        return f"{s:.0f} s"
+    if s < 5400:
+        return f"{s / 60:.0f} min"
+    if s < 48 * 3600:
+        return f"{s / 3600:.1f} h"
+    return f"{s / 86400:.1f} d"

@@ -8,7 +8,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks import extrapolate, report  # noqa: E402
+from benchmarks import report  # noqa: E402
+from slt_cli.engine import costs as extrapolate  # noqa: E402
+from slt_cli.units import fmt_duration  # noqa: E402
 
 
 def test_work_units_scale_with_disks_and_length_over_rmin():
@@ -29,30 +31,30 @@ def test_power_law_recovers_exponent_and_prefactor():
     a, p = extrapolate.power_law(pts)
     assert p == pytest.approx(1.4, rel=1e-9)
     assert a == pytest.approx(2e-3, rel=1e-9)
-    assert extrapolate.packing_cost(a, p, 5000) == pytest.approx(2e-3 * 5000 ** 1.4)
+    assert extrapolate.power_law_cost(a, p, 5000) == pytest.approx(2e-3 * 5000 ** 1.4)
 
 
 def test_power_law_one_point_is_linear_and_no_point_is_an_error():
     a, p = extrapolate.power_law([(500, 5.0)])
     assert p == 1.0 and a == pytest.approx(0.01)
     a, p = extrapolate.power_law([(500, 4.0), (500, 6.0)])  # same N: averaged (geometric mean)
-    assert p == 1.0 and extrapolate.packing_cost(a, p, 500) == pytest.approx(math.sqrt(24.0))
+    assert p == 1.0 and extrapolate.power_law_cost(a, p, 500) == pytest.approx(math.sqrt(24.0))
     with pytest.raises(ValueError):
         extrapolate.power_law([])
 
 
-def test_plan_estimate_shares_work_but_not_below_the_longest_run():
-    assert extrapolate.plan_estimate([10, 20, 30], [4], 2) == pytest.approx(32.0)
-    assert extrapolate.plan_estimate([100, 1, 1], [], 2) == pytest.approx(100.0)
-    assert extrapolate.plan_estimate([], [], 2) == 0.0
+def test_plan_estimate_packings_first_then_tests_and_never_below_the_longest_run():
+    assert extrapolate.plan_seconds([10, 20, 30], [4], 2) == pytest.approx(4 + 30)
+    assert extrapolate.plan_seconds([100, 1, 1], [], 2) == pytest.approx(100.0)
+    assert extrapolate.plan_seconds([], [], 2) == 0.0
     with pytest.raises(ValueError):
-        extrapolate.plan_estimate([1], [], 0)
+        extrapolate.plan_seconds([1], [], 0)
 
 
-@pytest.mark.parametrize("sec, text", [(5.04, "5.0 s"), (42, "42 s"), (300, "5.0 min"),
+@pytest.mark.parametrize("sec, text", [(5.04, "5 s"), (42, "42 s"), (300, "5 min"), (1380, "23 min"),
                                        (7200, "2.0 h"), (4 * 86400, "4.0 d"), (None, "n/a")])
 def test_fmt_duration(sec, text):
-    assert extrapolate.fmt_duration(sec) == text
+    assert fmt_duration(sec) == text
 
 
 def _data(stale=False):
@@ -99,9 +101,9 @@ def test_markdown_marks_measured_and_extrapolated_numbers():
     # a run found finished is not presented as timed
     assert "| fast | tension | ok | 900 | 5000 | 30.0 | cached | not timed |" in text
     assert "at the fast profile on 2 workers (extrapolated)" in text
-    assert "| C | 30 ucs | 30 | 1 | 30.6 min | 12 s | 15.3 min | 15.4 min | 1 |" in text
+    assert "| C | 30 ucs | 30 | 1 | 31 min | 12 s | 15 min | 15 min | 1 |" in text
     assert "| A | 280 tension | 280 | 56 | n/a | 88 s (partial) | n/a | n/a (a kind not measured) |" in text
-    assert "| C | 30 | 30 | ok 30 | 2 | 25.0 min | 40.0 min | 20.0 min | 15.4 min |" in text
+    assert "| C | 30 | 30 | ok 30 | 2 | 25 min | 40 min | 20 min | 15 min |" in text
     assert "| fast | 1 | 1 | 1791 | ok | 31.40 | 6.02 | 0.214 |" in text
     assert "template hashes match" in text
 

@@ -8,7 +8,7 @@ import time
 import pytest
 
 from slt_cli.engine import runner
-from slt_cli.plans.executor import FakeScheduler, LocalExecutor, SyncExecutor, execute
+from slt_cli.engine.executor import FakeScheduler, LocalExecutor, SyncExecutor, execute
 
 from fake_yade import scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
@@ -63,17 +63,14 @@ def test_execute_builds_packings_first_and_one_failure_stops_nothing(fake_yade, 
     assert len(seen) == 4 and len(fake_yade.calls("packing")) == 2
 
 
-def test_execute_turns_a_setup_error_into_that_runs_failure(fake_yade, tmp_path, monkeypatch):  # noqa: F811
-    real = runner.run_one
+def test_execute_turns_a_setup_error_into_that_runs_failure(fake_yade, tmp_path):  # noqa: F811
+    class MissingForSeed2(scene.FakeKinds):  # seed 2's template is not there: planning it fails
+        template_for = staticmethod(lambda spec: "x.py.j2" if spec.get("seed") == 2 and spec["kind"] != "packing"
+                                    else scene.template_for(spec))
 
-    def flaky(spec, *a, **kw):
-        if spec["seed"] == 2:
-            raise runner.SetupError("template 'x.py.j2' not found")
-        return real(spec, *a, **kw)
-
-    monkeypatch.setattr(runner, "run_one", flaky)
     items = [("T", scene.make_spec("tension", seed=s)) for s in (1, 2, 3)]
-    outcomes = execute(items, tmp_path / "out", SyncExecutor(), template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
+    outcomes = execute(items, tmp_path / "out", SyncExecutor(), template_root=TEMPLATE_ROOT,
+                       kinds=MissingForSeed2())
     by_seed = {o.spec["seed"]: o.result for o in outcomes}
     assert by_seed[1].ok and by_seed[3].ok
     assert by_seed[2].status == "crashed" and "x.py.j2" in by_seed[2].reason

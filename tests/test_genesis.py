@@ -13,10 +13,12 @@ import re
 import pytest
 
 from slt_cli.engine import genesis
+from slt_cli.engine.identity import plan_packing
 from slt_cli.engine.spec import canonical_json
 from slt_cli.engine.templates import render, template_hash
 from slt_cli.errors import InputError
 from slt_cli.paths import ROOT, TEMPLATES
+from yade_helpers import packing_context
 
 GOLDEN = ROOT / "tests" / "golden"
 PAPER = dict(width=50e-3, height=50e-3, rmin=0.2e-3, ratio=1.67)
@@ -33,8 +35,8 @@ def test_packing_spec_keys_differ_by_seed_and_porosity_not_by_key_order():
     a = genesis.packing_spec(**PAPER, seed=1)
     b = genesis.packing_spec(**PAPER, seed=2)
     c = genesis.packing_spec(**PAPER, seed=1, porosity=0.17)
-    assert len({genesis.packing_key(x) for x in (a, b, c)}) == 3
-    assert genesis.packing_key(dict(reversed(list(a.items())))) == genesis.packing_key(a)
+    assert len({plan_packing(x).key for x in (a, b, c)}) == 3
+    assert plan_packing(dict(reversed(list(a.items())))).key == plan_packing(a).key
 
 
 @pytest.mark.parametrize("kw, field", [
@@ -59,7 +61,7 @@ def test_estimate_disks_for_the_paper_specimen():
 
 def _render_packing(tmp_path):
     spec = genesis.packing_spec(width=8e-3, height=8e-3, rmin=0.2e-3, ratio=1.67, seed=1)
-    return render("packing.py.j2", genesis.packing_context(spec, "/abs/out/packing.h5")), spec
+    return render("packing.py.j2", packing_context(spec, "/abs/out/packing.h5")), spec
 
 
 def test_rendered_packing_script_header_and_spec(tmp_path):
@@ -68,7 +70,7 @@ def test_rendered_packing_script_header_and_spec(tmp_path):
     assert lines[0] == "# slt-spec: " + canonical_json(spec)
     assert lines[1] == "# slt-output: /abs/out/packing.h5"
     ast.parse(text)  # valid Python
-    assert genesis.packing_context(spec, "x")["template_hash"] == template_hash("packing.py.j2")
+    assert packing_context(spec, "x")["template_hash"] == template_hash("packing.py.j2")
 
 
 def test_template_hash_covers_the_cbm_include():

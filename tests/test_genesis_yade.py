@@ -18,7 +18,8 @@ import pytest
 
 from slt_cli.engine import genesis
 from slt_cli.engine.templates import environment, render
-from yade_helpers import yade_or_skip
+from slt_cli.engine.identity import plan_packing
+from yade_helpers import packing_context, yade_or_skip
 
 pytestmark = pytest.mark.yade
 
@@ -44,7 +45,7 @@ def _genesis(folder, profile, watch_sockets=False):
     folder.mkdir(parents=True, exist_ok=True)
     out = folder / "packing.h5"
     script = folder / "script.py"
-    script.write_text(render("packing.py.j2", genesis.packing_context(SPEC, str(out))))
+    script.write_text(render("packing.py.j2", packing_context(SPEC, str(out))))
     proc = subprocess.Popen(profile.command(script), env=profile.env(), cwd=folder,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen = []
@@ -168,7 +169,7 @@ def test_a_genesis_that_cannot_settle_writes_a_failed_packing_with_its_reason(tm
                                 max_steps=2500, unb_tol=1e-9)
     out = tmp_path / "packing.h5"
     script = tmp_path / "script.py"
-    script.write_text(render("packing.py.j2", genesis.packing_context(spec, str(out))))
+    script.write_text(render("packing.py.j2", packing_context(spec, str(out))))
     proc = subprocess.run(profile.command(script), env=profile.env(), cwd=tmp_path, capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode != 0
@@ -183,7 +184,7 @@ def test_packing_file_carries_the_architecture_attributes(runs):
     _, _, (path, _, _), _ = runs
     _, attrs = _read(path)
     assert attrs["spec"] == canonical_json(SPEC)
-    assert attrs["run_key"] == genesis.packing_key(SPEC)
+    assert attrs["run_key"] == plan_packing(SPEC).key
     assert attrs["yade_version"]
     for k in ("width", "height", "porosity", "coordination", "n_disks", "seed", "status", "reason",
               "template_hash", "steps", "wall_time", "E_gen", "stress", "coordination_no_rattlers",

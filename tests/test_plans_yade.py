@@ -9,7 +9,7 @@ import pytest
 
 from slt_cli.engine.profile import YadeProfile
 from slt_cli.plans import definitions, fit, results
-from slt_cli.plans.executor import execute, make_executor
+from slt_cli.engine.executor import execute, make_executor
 
 TINY_F = """plan: F
 title: "UCS over E_c on one geometry (test)"

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 
 from slt_cli.cli import cli
 from slt_cli.commands import run_plan as rp
-from slt_cli.plans import costs
+from slt_cli.engine import costs
 
 from fake_yade import scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401

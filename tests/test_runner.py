@@ -11,7 +11,7 @@ import pytest
 from slt_cli.engine import runner
 from slt_cli.engine.profile import YadeProfile
 from slt_cli.errors import SetupError
-from slt_cli.plans.executor import LocalExecutor
+from slt_cli.engine.executor import LocalExecutor
 
 from fake_yade import formulas, scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
@@ -37,9 +37,11 @@ def test_ok_run_writes_the_layout_and_the_fake_formulas(fake_yade, tmp_path):  #
     assert (r.status, r.reason, r.cached, r.attempts) == ("ok", "", False, 1)
     folder = tmp_path / "out/runs" / r.key
     assert r.path == folder / "result.h5" and r.log == folder / "log.txt"
-    assert sorted(p.name for p in folder.iterdir()) == [".lock", "log.txt", "result.h5", "script.py"]
+    assert sorted(p.name for p in folder.iterdir()) == [".lock", "log.txt", "result.h5", "script.py", "spec.json"]
     lines = (folder / "script.py").read_text().splitlines()
     assert json.loads(lines[0][len("# slt-spec: "):]) == r.spec
+    assert json.loads((folder / "spec.json").read_text()) == r.spec  # the statepoint beside the result
+    assert (tmp_path / "out/packings" / r.spec["packing_key"] / "spec.json").is_file()
     assert r.spec["packing_key"] and (tmp_path / "out/packings" / r.spec["packing_key"] / "packing.h5").exists()
     with h5py.File(r.path) as h5:
         peak = h5["series/axial_stress"][:].max()

@@ -7,7 +7,7 @@ Stages (each one batch of runs on the executor, so the two workers stay busy):
      ``max_iter`` adjusted sets were simulated, or a proposal repeats a set (nothing left to gain);
   3. triaxial: the final set as biaxial tests at the lab's confining stresses.
 
-Every run goes through ``runner.run_one`` (via ``plans.executor.execute``), so a rerun finds every
+Every run goes through ``runner.run_one`` (via ``engine.executor.execute``), so a rerun finds every
 finished run by its key and recomputes nothing; the loop is deterministic given the results, so it
 retraces the same sets.  A failed run is recorded with its reason and stops what depends on it, never
 the command: the caller writes the report and then raises one RunError line.
@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..engine.kinds import KINDS
+from ..errors import SetupError
 from ..engine.parse import macro_properties
+from ..paths import DEFAULT_OUT
 from ..inputs import CalibrationInput
 from . import adjust
 from .analytic import AnalyticResult
@@ -37,7 +39,7 @@ class Settings:
     adjust_kk: bool = False
     target: str = "sigma_t"
     workers: int = 2
-    out: Path = Path("slt-out")
+    out: Path = DEFAULT_OUT
     timeout: float | None = None
     template_root: str | None = None
     kinds: object = KINDS  # the registry the runner asks for a spec's packing, template and context
@@ -121,17 +123,26 @@ class Verification:
         self._yade.check()
         self._checked = True
 
+    def _planned(self, spec: dict):
+        """The run planned once, then handed on; a spec that cannot be planned stays a spec (the
+        executor records why as that run's failure)."""
+        from ..engine import runner
+        try:
+            return runner.plan_run(spec, self.s.template_root, self.s.kinds)
+        except SetupError:
+            return spec
+
     def _executor_(self):
         if self._executor is None:
-            from ..plans.executor import LocalExecutor
+            from ..engine.executor import LocalExecutor
             self._executor = LocalExecutor(self.s.workers)
         return self._executor
 
     def simulate(self, wanted: list[tuple[Trial, str, dict]]) -> None:
         """Run (trial, label, spec) items as one batch and fill each trial's runs and results."""
         from ..engine.profile import YadeProfile
-        from ..plans.executor import execute
-        items = [(f"{t.name}/{label}", spec) for t, label, spec in wanted]
+        from ..engine.executor import execute
+        items = [(f"{t.name}/{label}", self._planned(spec)) for t, label, spec in wanted]
         self._ensure_yade(items)
         outcomes = execute(items, self.s.out, self._executor_(), profile=self._yade or YadeProfile.load(),
                            timeout=self.s.timeout, template_root=self.s.template_root, kinds=self.s.kinds)

@@ -10,21 +10,14 @@ from __future__ import annotations
 
 import json
 import re
-import signal
 from pathlib import Path
 
 import click
 
 from .. import export
+from ..files import write_atomic
 from ..options import (PROFILES, json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
                        workers_option)
-
-EXIT_INTERRUPTED = 130
-
-
-def _raise_keyboard_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
-
 
 def _tolerance(ctx, param, value):
     if value is None:
@@ -79,7 +72,7 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
 
     from ..calibrate import verify as V
     from ..calibrate.report import render as render_analytic
-    from ..errors import InputError, RunError
+    from ..errors import InputError, Interrupted, RunError
 
     o = inp.options
     settings = V.Settings(profile=profile or o.profile, seed=o.seed if seed is None else seed,
@@ -99,15 +92,10 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
         held["start"] = start
         return V.verify(i, start, settings, progress=say)
 
-    previous = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     try:
         doc = run_calibration(inp, tables, verify=verify_step)
     except KeyboardInterrupt:
-        click.echo(f"slt: interrupted: finished runs are kept in {out_dir}; rerun the same command to resume",
-                   err=True)
-        ctx.exit(EXIT_INTERRUPTED)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        raise Interrupted(f"finished runs are kept in {out_dir}; rerun the same command to resume") from None
 
     start = held["start"]
     doc["input"] = {"file": str(file), **inp.model_dump()}
@@ -138,15 +126,9 @@ def write_report(doc: dict, report_dir: Path, analytic_text: str) -> dict:
              "figure": str(png) if png else None}
     doc["report"] = paths
     doc["export"] = export.report_files(doc, report_dir)  # micro.json, final_set_yade.py, PFC2D listing
-    _write(report_dir / "report.json", json.dumps(doc, indent=2, default=str) + "\n")
-    _write(report_dir / "report.md", markdown.render(doc, analytic_text) + "\n")
+    write_atomic(report_dir / "report.json", json.dumps(doc, indent=2, default=str) + "\n")
+    write_atomic(report_dir / "report.md", markdown.render(doc, analytic_text) + "\n")
     return paths
-
-
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
 
 
 def _pct(e) -> str:

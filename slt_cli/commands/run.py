@@ -74,7 +74,7 @@ def execute(spec, out, timeout):
 
 def _estimate(spec: dict, out_dir) -> tuple[float, str]:
     """Seconds the run should take (median of finished runs of its kind and profile, else guessed)."""
-    from ..plans import costs
+    from ..engine import costs
     return costs.CostModel.from_out_dir(out_dir).cost(spec["kind"], spec["profile"])
 
 

@@ -8,7 +8,6 @@ command after a failure or an interruption resumes where it stopped.
 from __future__ import annotations
 
 import json
-import signal
 from collections import Counter
 from pathlib import Path
 
@@ -20,11 +19,12 @@ from ..options import (json_option, kinds_of, out_option, profile_option, seed_o
 from ..engine import runner
 from ..engine.kinds import KINDS
 from ..engine.profile import YadeProfile
-from ..errors import RunError
-from ..plans import costs, definitions, results
-from ..plans.executor import execute, make_executor
+from ..errors import Interrupted, RunError
+from ..engine import costs
+from ..engine.executor import execute, make_executor
+from ..plans import definitions, results
+from ..units import fmt_duration
 
-EXIT_INTERRUPTED = 130
 
 
 def expand_spec(spec_str: str, profile: str, seed: int) -> list[tuple[str, dict]]:
@@ -41,16 +41,9 @@ def _params(spec: dict) -> dict:
     return {k: v for k, v in spec.items() if k != "kind"}
 
 
-def _fmt_seconds(s: float) -> str:
-    if s < 90:
-        return f"{s:.0f} s"
-    if s < 5400:
-        return f"{s / 60:.0f} min"
-    return f"{s / 3600:.1f} h"
-
-
 def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS) -> list[dict]:
-    """One row per run: plan, key, kind, params, done, and what the estimate needs."""
+    """One row per run: plan, key, kind, params, done, what the estimate needs, and the planned run
+    (planned once here, then handed to the executor)."""
     rows = []
     for plan, spec in items:
         planned = runner.plan_run(spec, template_root, kinds)
@@ -61,7 +54,8 @@ def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS) -> list[di
                      "packing_key": planned.packing.key if planned.packing else None,
                      "packing_done": (planned.packing is None
                                       or planned.packing.result_path(out_dir).exists()),
-                     "packing_spec": planned.packing.spec if planned.packing else None})
+                     "packing_spec": planned.packing.spec if planned.packing else None,
+                     "planned": planned})
     return rows
 
 
@@ -87,7 +81,7 @@ def estimate(rows: list[dict], out_dir: Path, workers: int) -> dict:
     for profile, (cs, how) in per_profile.items():
         basis[f"packing/{profile}"] = {"seconds": sum(cs) / len(cs), "from": how + (" (mean)" if len(set(cs)) > 1 else "")}
     # Packings are built first, then the tests: two phases, each spread over the workers.
-    seconds = costs.estimate_seconds(pack_costs, workers) + costs.estimate_seconds(run_costs, workers)
+    seconds = costs.plan_seconds(run_costs, pack_costs, workers)
     return {"estimated_seconds": seconds, "packings_to_generate": len(packs), "cost_basis": basis}
 
 
@@ -105,7 +99,7 @@ def _print_dry_run(spec_str, rows, est, workers, out_dir):
     click.echo(f"total: {len(runs)} distinct runs{shared}, {done} done, {len(runs) - done} to run, "
                f"{est['packings_to_generate']} packings to generate, in {out_dir}")
     basis = ", ".join(f"{k} {v['seconds']:.0f} s ({v['from']})" for k, v in sorted(est["cost_basis"].items()))
-    click.echo(f"estimated time: {_fmt_seconds(est['estimated_seconds'])} on {workers} workers"
+    click.echo(f"estimated time: {fmt_duration(est['estimated_seconds'])} on {workers} workers"
                + (f" [per run: {basis}]" if basis else ""))
 
 
@@ -116,10 +110,6 @@ def _summary(outcomes, cached_failed, interrupted=False) -> dict:
     counts = Counter(o.result.status for o in outcomes)
     return {"ran": len(outcomes), "status_counts": dict(counts), "failed": failed,
             "interrupted": interrupted}
-
-
-def _raise_keyboard_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
 
 
 @click.command("run-plan")
@@ -157,11 +147,11 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
     yade = YadeProfile.load()
     yade.check()
     out_dir.mkdir(parents=True, exist_ok=True)
-    todo = [(plan, s) for (plan, s), r in zip(items, rows) if not r["done"]]
+    todo = [(plan, r["planned"]) for (plan, _), r in zip(items, rows) if not r["done"]]
     cached_failed = []
-    for (plan, s), r in zip(items, rows):
+    for (plan, _), r in zip(items, rows):
         if r["done"]:
-            st = runner.read_status(runner.plan_run(s, template_root, kinds).result_path(out_dir))
+            st = runner.read_status(r["planned"].result_path(out_dir))
             if st["status"] != "ok":
                 cached_failed.append({"plan": plan, "key": r["key"], "kind": r["kind"],
                                       "status": st["status"], "reason": st["reason"],
@@ -181,19 +171,14 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
             bar.set_postfix_str(", ".join(f"{k} {v}" for k, v in failures.items()))
         bar.update(1)
 
-    previous = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
-    outcomes = []
     try:
         outcomes = execute(todo, out_dir, make_executor(workers), profile=yade, timeout=timeout,
                            retries=retries, template_root=template_root, on_result=on_result, kinds=kinds)
     except KeyboardInterrupt:
-        bar.close()
-        finished = sum(runner.is_done(s, out_dir, template_root, kinds) for _, s in items)
-        click.echo(f"slt: interrupted: {finished} of {len(items)} runs finished and kept; "
-                   f"rerun the same command to resume", err=True)
-        ctx.exit(EXIT_INTERRUPTED)
+        finished = sum(r["planned"].result_path(out_dir).exists() for r in rows)
+        raise Interrupted(f"{finished} of {len(items)} runs finished and kept; "
+                          "rerun the same command to resume") from None
     finally:
-        signal.signal(signal.SIGTERM, previous)
         bar.close()
 
     summary = _summary(outcomes, cached_failed)

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from .. import equations as eq
 from ..errors import InputError
-from .spec import canonical_json, run_key
-from .templates import template_hash
 
 TEMPLATE = "packing.py.j2"
 
@@ -66,12 +64,3 @@ def estimate_disks(width: float, height: float, rmin: float, ratio: float,
     return int(round((1.0 - porosity) * width * height / eq.mean_disk_area(rmin, ratio)))
 
 
-def packing_key(spec: dict) -> str:
-    return run_key(spec, template_hash(TEMPLATE))
-
-
-def packing_context(spec: dict, output: str) -> dict:
-    """Context for rendering packing.py.j2 (output: absolute path of packing.h5)."""
-    h = template_hash(TEMPLATE)
-    return {"spec_json": canonical_json(spec), "output": str(output),
-            "run_key": run_key(spec, h), "template_hash": h}

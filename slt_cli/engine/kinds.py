@@ -32,8 +32,25 @@ C_ESTIMATE, FRICTION_ESTIMATE = 0.42, 0.6
 BIAXIAL_SLOPE_ESTIMATE = 3.0  # d sigma1/d sigma3, a friction angle of ~30 degrees
 
 
-def _fc_estimate(m: dict) -> float:
+# (micro, loading) -> estimated peak stress; named functions, so that a registry pickles (Dask)
+def _fc_estimate(m: dict, ld: dict | None = None) -> float:
     return min(FC_PER_SIGMA_CN * m["sigma_cn"], FC_PER_TAU_CS * m["tau_cs"])
+
+
+def _tension_estimate(m: dict, ld: dict) -> float:
+    return m["sigma_cn"] * eq.rr(m["ratio"]) * K_D_ESTIMATE
+
+
+def _brazilian_estimate(m: dict, ld: dict) -> float:
+    return m["sigma_cn"] * eq.rr(m["ratio"]) * K_B_ESTIMATE
+
+
+def _shear_estimate(m: dict, ld: dict) -> float:
+    return C_ESTIMATE * min(m["sigma_cn"], m["tau_cs"]) + FRICTION_ESTIMATE * ld["normal_stress"]
+
+
+def _biaxial_estimate(m: dict, ld: dict) -> float:
+    return _fc_estimate(m) + BIAXIAL_SLOPE_ESTIMATE * ld["confining"]
 
 
 @dataclass(frozen=True)
@@ -195,25 +212,24 @@ def _widths(smoke, fast, paper=50e-3) -> dict:
 MPA, GPA = 1e-6, 1e-9
 KINDS = Registry([
     Kind("tension", aspect=2.0, widths=_widths(8e-3, 20e-3),
-         strength=lambda m, ld: m["sigma_cn"] * eq.rr(m["ratio"]) * K_D_ESTIMATE,
+         strength=_tension_estimate,
          parse=_parse_tension, outputs={"sigma_t": ("sigma_t_MPa", MPA)}, summary=_sum_tensile),
     # the platen strain at failure is ~3x sigma_t / E (the load concentrates at the platens)
     Kind("brazilian", aspect=1.0, widths=_widths(10e-3, 25e-3),
-         strength=lambda m, ld: m["sigma_cn"] * eq.rr(m["ratio"]) * K_B_ESTIMATE,
+         strength=_brazilian_estimate,
          parse=_parse_brazilian, outputs={"sigma_t": ("sigma_t_MPa", MPA)}, summary=_sum_tensile,
          takes=("sigma_t",), peak_strain_factor=3.0, disc=True),
     Kind("ucs", aspect=1.0, widths=_widths(10e-3, 25e-3),
-         strength=lambda m, ld: _fc_estimate(m),
+         strength=_fc_estimate,
          parse=_parse_ucs, outputs={"fc": ("fc_MPa", MPA), "E": ("E_GPa", GPA), "nu": ("nu", 1.0)},
          summary=_sum_ucs, takes=("fc", "E", "nu")),
     # a shear box deforms in shear (G ~ E / 2.5): its peak "strain" (displacement / width) is larger
     Kind("shear", aspect=1.0, widths=_widths(10e-3, 25e-3),
-         strength=lambda m, ld: (C_ESTIMATE * min(m["sigma_cn"], m["tau_cs"])
-                                 + FRICTION_ESTIMATE * ld["normal_stress"]),
+         strength=_shear_estimate,
          parse=_parse_shear, outputs={"tau_peak": ("tau_peak_MPa", MPA)}, summary=_sum_shear,
          peak_strain_factor=2.5, loads_width=True),
     Kind("biaxial", aspect=2.0, widths=_widths(8e-3, 20e-3),
-         strength=lambda m, ld: _fc_estimate(m) + BIAXIAL_SLOPE_ESTIMATE * ld["confining"],
+         strength=_biaxial_estimate,
          parse=_parse_biaxial,
          outputs={"peak_deviator": ("peak_deviator_MPa", MPA), "sigma1_peak": ("sigma1_peak_MPa", MPA)},
          summary=_sum_biaxial, takes=("sigma1_peak",)),

@@ -1,8 +1,8 @@
 """Run one simulation: packing first, then render, launch, wait, classify (the thin driver).
 
 Identity and finishing follow signac: a run's folder is named by the hash of its
-spec (with its packing's key) and its template; a run is *finished* when its result
-file exists, and the rendered script writes ``<result>.tmp`` and renames it at the
+spec (with its packing's key) and its template (``identity.plan_run``; the folder's
+``spec.json`` holds that spec); a run is *finished* when its result file exists, and the rendered script writes ``<result>.tmp`` and renames it at the
 very end, so a process that dies never leaves a file that looks finished.
 
 Statuses: ``ok`` and ``failed`` (the script itself reported failure, e.g.
@@ -28,16 +28,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from . import templates
-from .. import paths
+from ..errors import RunError, SetupError
+from ..files import write_atomic
+from .identity import (FAILURE, LOCK, LOG, PACKING, RESULT, SCRIPT, SPEC, Planned,  # noqa: F401 (API)
+                       plan_packing, plan_run)
 from .kinds import KINDS
 from .profile import YadeProfile
-from .spec import run_key
-from ..errors import RunError, SetupError
 
 STATUSES = ("ok", "failed", "timeout", "crashed")
 FINAL = ("ok", "failed")  # deterministic outcomes: kept, never recomputed
-SCRIPT, LOG, RESULT, PACKING, FAILURE, LOCK = (
-    "script.py", "log.txt", "result.h5", "packing.h5", "failure.json", ".lock")
 HEADER_SPEC, HEADER_OUTPUT = "# slt-spec: ", "# slt-output: "
 KILL_GRACE = 2.0  # s between SIGTERM and SIGKILL of a run's process group
 INTERRUPTED = "interrupted"
@@ -74,73 +73,7 @@ class RunResult:
         return d
 
 
-@dataclass(frozen=True)
-class Planned:
-    """Everything known about a run before it runs: names, keys, files (pure, no I/O beyond
-    reading templates)."""
-
-    kind: str
-    spec: dict                  # full spec: the test spec plus packing_key (if any)
-    key: str
-    template: str
-    template_hash: str
-    packing: "Planned | None" = None
-    kinds: object = field(default=KINDS, repr=False, compare=False)  # the registry that planned it
-
-    @property
-    def is_packing(self) -> bool:
-        return self.kind == "packing"
-
-    def folder(self, out_dir) -> Path:
-        return Path(out_dir) / ("packings" if self.is_packing else "runs") / self.key
-
-    def result_path(self, out_dir) -> Path:
-        return self.folder(out_dir) / (PACKING if self.is_packing else RESULT)
-
-
-# -- planning (pure) -------------------------------------------------------------------------
-_HASHES: dict[tuple, str] = {}
-
-
-def _template_hash(name: str, template_root=None) -> str:
-    """templates.template_hash, memoised while no file of the template folder changes
-    (hashing parses every included template: planning 280 runs would parse them 1400 times)."""
-    folder = Path(template_root) if template_root else paths.TEMPLATES
-    try:
-        stamp = tuple(sorted((e.name, e.stat().st_mtime_ns, e.stat().st_size)
-                             for e in os.scandir(folder) if e.is_file()))
-    except OSError:
-        stamp = None
-    key = (name, str(folder), stamp)
-    if stamp is None or key not in _HASHES:
-        _HASHES[key] = templates.template_hash(name, template_root)
-    return _HASHES[key]
-
-
-def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
-    template = kinds.template_for(pspec)
-    th = _template_hash(template, template_root)
-    return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
-                   template=template, template_hash=th, kinds=kinds)
-
-
-def plan_run(spec: dict, template_root=None, kinds=KINDS) -> Planned:
-    """The run's key and files; a test spec gets its packing's key, never its path.
-    ``kinds``: the registry that knows the spec's kind (its packing, template and context)."""
-    if spec.get("kind") == "packing":
-        return plan_packing(spec, template_root, kinds)
-    pspec = kinds.packing_spec(spec)
-    packing = plan_packing(pspec, template_root, kinds) if pspec is not None else None
-    full = dict(spec)
-    if packing is not None:
-        full["packing_key"] = packing.key
-    template = kinds.template_for(spec)
-    th = _template_hash(template, template_root)
-    return Planned(kind=spec["kind"], spec=full, key=run_key(full, th), template=template,
-                   template_hash=th, packing=packing, kinds=kinds)
-
-
-def is_done(spec: dict, out_dir, template_root=None, kinds=KINDS) -> bool:
+def is_done(spec, out_dir, template_root=None, kinds=KINDS) -> bool:
     """True if the run is finished (ok or failed deterministically): run_one would not run it."""
     return plan_run(spec, template_root, kinds).result_path(out_dir).exists()
 
@@ -218,12 +151,6 @@ def _locked(folder: Path):
             fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _check_header(script: str, planned: Planned, output: Path) -> None:
     lines = script.splitlines()[:2]
     if len(lines) < 2 or not lines[0].startswith(HEADER_SPEC) or not lines[1].startswith(HEADER_OUTPUT):
@@ -261,7 +188,8 @@ def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | No
     output = planned.result_path(out_dir)
     tmp_output = output.with_name(output.name + ".tmp")
     script_path, log_path, failure_path = folder / SCRIPT, folder / LOG, folder / FAILURE
-    _write_atomic(script_path, _render(planned, out_dir, template_root))
+    planned.write_spec(out_dir)  # the statepoint first: the folder says what it is before anything runs
+    write_atomic(script_path, _render(planned, out_dir, template_root))
     for stale in (tmp_output, failure_path):
         stale.unlink(missing_ok=True)
 
@@ -315,7 +243,7 @@ def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | No
 
 
 def _write_failure(path: Path, status, reason, elapsed, returncode) -> None:
-    _write_atomic(path, json.dumps({"status": status, "reason": reason, "wall_time": elapsed,
+    write_atomic(path, json.dumps({"status": status, "reason": reason, "wall_time": elapsed,
                                     "returncode": returncode,
                                     "time": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=1) + "\n")
 
@@ -352,7 +280,7 @@ def _run_planned(planned: Planned, out_dir, profile, timeout, template_root, ret
                 return result
 
 
-def ensure_packing(spec: dict, out_dir, profile: YadeProfile | None = None,
+def ensure_packing(spec, out_dir, profile: YadeProfile | None = None,
                    timeout: float | None = None, template_root=None, retries: int = 0,
                    kinds=KINDS) -> RunResult | None:
     """The test's packing, generated once per packing spec under a lock; None if it needs none."""
@@ -363,9 +291,9 @@ def ensure_packing(spec: dict, out_dir, profile: YadeProfile | None = None,
                         template_root, retries)
 
 
-def run_one(spec: dict, out_dir, profile: YadeProfile | None = None, timeout: float | None = None,
+def run_one(spec, out_dir, profile: YadeProfile | None = None, timeout: float | None = None,
             template_root=None, *, retries: int = 0, kinds=KINDS) -> RunResult:
-    """Run one spec (a test or a packing) unless finished; its packing first.
+    """Run one spec (a test or a packing, or a run planned already) unless finished; its packing first.
 
     ``retries`` relaunches a run that timed out or crashed (never one that finished).
     Raises SetupError for a broken setup (template, interpreter) and RunInterrupted when the

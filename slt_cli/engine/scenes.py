@@ -25,6 +25,7 @@ import math
 from .. import equations as eq
 from ..errors import InputError
 from . import genesis
+from .identity import plan_packing
 from .kinds import KINDS, PROFILES
 from .spec import canonical_json
 
@@ -194,7 +195,7 @@ def context(spec: dict, output: str, packing_path: str | None, run_key: str, tem
         "kind": spec["kind"],
         "output": str(output),
         "packing_path": str(packing_path),
-        "packing_key": spec.get("packing_key") or genesis.packing_key(packing_spec(spec, kinds)),
+        "packing_key": spec.get("packing_key") or plan_packing(packing_spec(spec, kinds), kinds=kinds).key,
         "run_key": run_key,
         "template_hash": template_hash,
         "seed": int(spec["seed"]),

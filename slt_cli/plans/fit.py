@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import equations as eq
+from ..files import atomic
 from ..engine.parse import mohr_coulomb as envelope
 
 # Strength-ratio bins of tables 7 and 12 (tau_cs/sigma_cn); [1, 1] gives only a + b.
@@ -379,11 +380,9 @@ def write_tables(results: list[FitResult], to_dir, today: str | None = None) -> 
         if path.exists():
             with path.open(newline="", encoding="utf-8") as fh:
                 kept = [row for row in csv.DictReader(fh) if row.get("plan") not in fitted]
-        tmp = path.with_suffix(".csv.tmp")
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
+        with atomic(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
             w = csv.DictWriter(fh, fieldnames=TABLE_COLUMNS, extrasaction="ignore")
             w.writeheader()
             w.writerows(kept + rows)
-        tmp.replace(path)
         written[name] = len(rows)
     return written

@@ -1,7 +1,7 @@
 """One table per plan: a row per run with its inputs, macro outputs, status and cost.
 
 ``consolidate(plan, out_dir)`` expands the plan, finds each run's ``result.h5`` (by scanning
-``out_dir/runs/*/result.h5`` for the same ``spec`` attribute, packing key aside, so a changed template
+``out_dir/runs/*/spec.json`` for the same spec, packing key aside, so a changed template
 hash does not orphan finished runs; where files do not match, by the runner's key), parses it with ``engine.parse.macro_properties`` and writes
 ``out_dir/plans/<PLAN>/results.csv``.  Units are in the column names (mm, MPa, GPa, s), as in the plan
 files, so the table reads without a legend.  A run without a result file is ``missing``; a file that
@@ -14,10 +14,12 @@ import json
 import math
 from pathlib import Path
 
+from ..engine import identity
 from ..engine.kinds import KINDS
 from ..engine.parse import macro_properties
 from ..engine.spec import canonical_json
 from ..errors import SltError
+from ..files import atomic
 from . import definitions
 
 INPUTS = ["rmin_mm", "ratio", "sigma_cn_MPa", "tau_cs_MPa", "strength_ratio", "kk", "E_c_GPa", "mu",
@@ -81,32 +83,29 @@ def _identity(spec: dict) -> str:
     return canonical_json({k: v for k, v in spec.items() if k != "packing_key"})
 
 
-_SCAN_CACHE: dict[str, tuple[int, str | None]] = {}  # path -> (mtime_ns, identity): files read once
+def _stored_identity(path: Path) -> str | None:
+    """The identity of the run whose result is ``path``: from its folder's spec.json (the statepoint
+    the runner writes before the run starts); folders made before spec.json existed keep theirs in
+    the result file's ``spec`` attribute, read only then."""
+    spec = identity.read_spec(path.parent)
+    if spec is None:
+        import h5py
+        try:
+            with h5py.File(path, "r") as h5:
+                text = h5.attrs.get("spec", "")
+            spec = json.loads(text.decode() if isinstance(text, bytes) else str(text))
+        except (OSError, ValueError, AttributeError):
+            return None  # unreadable or spec-less files are not ours to match
+    return _identity(spec) if isinstance(spec, dict) else None
 
 
 def _scan(out_dir: Path) -> dict[str, Path]:
     """identity -> result file, for every finished run under out_dir/runs."""
-    import h5py
-
     found: dict[str, Path] = {}
-    for path in sorted((out_dir / "runs").glob("*/result.h5")):
-        try:
-            mtime = path.stat().st_mtime_ns
-        except OSError:
-            continue
-        cached = _SCAN_CACHE.get(str(path))
-        if cached is None or cached[0] != mtime:
-            ident = None
-            try:
-                with h5py.File(path, "r") as h5:
-                    text = h5.attrs.get("spec", "")
-                text = text.decode() if isinstance(text, bytes) else str(text)
-                ident = _identity(json.loads(text))
-            except (OSError, ValueError, AttributeError):
-                pass  # unreadable or spec-less files are not ours to match
-            cached = _SCAN_CACHE[str(path)] = (mtime, ident)
-        if cached[1] is not None:
-            found.setdefault(cached[1], path)
+    for path in sorted((out_dir / "runs").glob(f"*/{identity.RESULT}")):
+        ident = _stored_identity(path)
+        if ident is not None:
+            found.setdefault(ident, path)
     return found
 
 
@@ -114,10 +113,9 @@ def _expected(spec: dict, out_dir: Path) -> tuple[str, Path | None]:
     """The runner's own key and result path (slow: it hashes the templates), for files the scan
     could not match by their spec attribute."""
     try:
-        from ..engine import runner
-        planned = runner.plan_run(spec)
+        planned = identity.plan_run(spec)
         return planned.key, planned.result_path(out_dir)
-    except (ImportError, SltError, OSError):
+    except (SltError, OSError):
         return "", None
 
 
@@ -193,9 +191,8 @@ def write(frame, plan: str, out_dir):
     """Write a plan's table to out_dir/plans/<PLAN>/results.csv (atomically); returns the frame."""
     path = results_path(plan, out_dir)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    frame.to_csv(tmp, index=False)
-    tmp.replace(path)  # a reader never sees half a table
+    with atomic(path) as tmp:  # a reader never sees half a table
+        frame.to_csv(tmp, index=False)
     return frame
 
 

@@ -1,18 +1,33 @@
-"""What a run costs in wall time: measured medians from finished runs, else a guessed table.
+"""What a run costs in wall time: measured medians from finished runs, else a guessed table; and how
+a few measured runs extrapolate to other sizes and to a whole plan (the one cost model of slt).
 
 The table holds rough one-thread guesses (the YADE notes: a bonded 2D UCS of 651 disks
 took 48 s), labelled "guessed"; as soon as runs of a (kind, profile) have finished in the output
 folder, their median replaces the guess ("measured").  Packings carry no profile: their measured
 cost is scaled per disk to the packing asked for ("scaled per disk from N measured packings"),
 never passed off as a measurement of another size.  Used by ``slt run-plan --dry-run``,
-``slt calibrate --dry-run`` and the progress ETA.
+``slt calibrate --dry-run``, the progress ETA and ``make bench``.
+
+Scaling a test run to another size (why): the loading lasts a fixed number of P-wave transits of the
+specimen (scenes.TRANSITS_TO_PEAK), i.e. a simulated time proportional to its loaded length L over the
+wave speed c; the time step is proportional to sqrt(m_min / kn) and so to Rmin / c.  Steps therefore go
+as L / Rmin, and each step costs in proportion to the disk count N:
+
+    cost(run) = cost(reference run of the same kind and profile) * (N L / Rmin) / (N_ref L_ref / Rmin_ref)
+
+Genesis is not a loading: its steps are nearly fixed, its cost grows with N only, faster than linearly
+(placement and settling), so packings follow a power law N^p fitted through the measured packings.
+A plan's wall time: its packings first, then its tests, each phase spread over the workers
+(``plan_seconds``).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import statistics
 from pathlib import Path
+from typing import Iterable
 
 # seconds per run, one thread: DEFAULT_COST[kind][profile].  Measured once here (loaded 2-core
 # machine, 2026-12-14): smoke packing 1.3 s (475 disks), smoke tension 8.0 s; the rest are guesses.
@@ -41,7 +56,7 @@ def cost_class(spec: dict) -> tuple[str, str | None]:
 
 def packing_disks(pspec: dict) -> int | None:
     """The disks a packing spec asks for (None if the spec does not say its geometry)."""
-    from ..engine.genesis import estimate_disks
+    from .genesis import estimate_disks
     try:
         return estimate_disks(pspec["width"], pspec["height"], pspec["rmin"], pspec["ratio"],
                               pspec.get("porosity", 0.16))
@@ -52,7 +67,7 @@ def packing_disks(pspec: dict) -> int | None:
 def measured_costs(out_dir) -> dict[tuple[str, str | None], list[float]]:
     """(kind, profile) -> wall times of the finished runs in out_dir; ("packing", PER_DISK) ->
     seconds per disk of its finished packings."""
-    from ..engine.runner import PACKING, RESULT, read_status
+    from .runner import PACKING, RESULT, read_status
 
     out: dict[tuple[str, str | None], list[float]] = {}
     out_dir = Path(out_dir)
@@ -111,3 +126,45 @@ def estimate_seconds(costs: list[float], workers: int) -> float:
         i = loads.index(min(loads))
         loads[i] += c
     return max(loads)
+
+
+def plan_seconds(run_costs: Iterable[float], packing_costs: Iterable[float], workers: int) -> float:
+    """Wall time of a plan: its packings are built first, then its tests, each phase spread over the
+    workers (``estimate_seconds``)."""
+    if workers < 1:
+        raise ValueError("workers must be >= 1")
+    return estimate_seconds(list(packing_costs), workers) + estimate_seconds(list(run_costs), workers)
+
+
+# -- scaling measured runs to other sizes (the module docstring) ----------------------------------
+def work_units(n_disks: float, length: float, rmin: float) -> float:
+    """N * L / Rmin: proportional to disk-steps of a test run."""
+    if n_disks <= 0 or length <= 0 or rmin <= 0:
+        raise ValueError(f"work_units needs positive N, L, Rmin; got {n_disks}, {length}, {rmin}")
+    return n_disks * length / rmin
+
+
+def scaled_cost(ref_cost: float, ref_units: float, units: float) -> float:
+    """A reference run's cost scaled to a run of `units` work units."""
+    return ref_cost * units / ref_units
+
+
+def power_law(points: Iterable[tuple[float, float]]) -> tuple[float, float]:
+    """(a, p) with cost = a * N^p, least squares in log-log through (N, cost) points.
+
+    One point gives p = 1 (linear in N: the cheapest honest guess); points with the same N are averaged.
+    """
+    pts = [(float(n), float(c)) for n, c in points if n > 0 and c > 0]
+    if not pts:
+        raise ValueError("power_law needs at least one (N, cost) point with N, cost > 0")
+    xs = [math.log(n) for n, _ in pts]
+    ys = [math.log(c) for _, c in pts]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    p = 1.0 if sxx == 0.0 else sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+    return math.exp(my - p * mx), p
+
+
+def power_law_cost(a: float, p: float, n_disks: float) -> float:
+    """A packing's cost from the power law (a, p) of ``power_law``."""
+    return a * n_disks ** p

@@ -16,11 +16,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-from ..engine import runner
-from ..engine.kinds import KINDS
-from ..engine.profile import YadeProfile
+from . import runner
 from ..errors import SetupError
-from ..options import DEFAULT_WORKERS
+from .kinds import KINDS
+from .profile import YadeProfile
+
+DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
 
 
 class LocalExecutor(Executor):
@@ -94,12 +95,20 @@ def _error_result(spec: dict, err: Exception, out_dir: Path) -> runner.RunResult
                             wall_time=0.0, cached=False, log=Path(out_dir) / "?", spec=spec)
 
 
+def _plan(spec, template_root, kinds) -> runner.Planned | None:
+    try:
+        return runner.plan_run(spec, template_root, kinds)
+    except SetupError:
+        return None
+
+
 def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
             profile: YadeProfile | None = None, timeout: float | None = None, retries: int = 0,
             template_root=None, on_result: Callable[[Outcome], None] | None = None,
             on_packing: Callable[[runner.RunResult | None], None] | None = None,
             kinds=KINDS) -> list[Outcome]:
-    """Run every (plan, spec) not finished yet; one failure never stops the others.
+    """Run every (plan, spec) not finished yet; one failure never stops the others.  A spec may be a
+    ``runner.Planned`` already (run-plan plans its runs for the dry-run table and hands them on).
 
     Distinct packings are submitted first, so the workers build them in parallel instead of
     one worker waiting on another's packing lock.  On KeyboardInterrupt (Ctrl-C, or SIGTERM
@@ -114,18 +123,14 @@ def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
     lock = threading.Lock()
     runner.reset_stop()  # a previous, interrupted plan in this process must not block this one
     try:
-        packings: dict[str, dict] = {}
-        for _, spec in items:
-            try:
-                planned = runner.plan_run(spec, template_root, kinds)
-            except SetupError:
-                continue  # reported by its own run below
-            if planned.packing is not None and not planned.packing.result_path(out_dir).exists():
-                packings.setdefault(planned.packing.key, spec)
-        pack_futures = [executor.submit(runner.ensure_packing, spec, out_dir, **kw)
-                        for spec in packings.values()]
-        futures = {executor.submit(runner.run_one, spec, out_dir, **kw): (plan, spec)
-                   for plan, spec in items}
+        planned = [_plan(spec, template_root, kinds) for _, spec in items]  # each run planned once
+        packings = {p.packing.key: p for p in planned
+                    if p is not None and p.packing is not None and not p.packing.result_path(out_dir).exists()}
+        pack_futures = [executor.submit(runner.ensure_packing, p, out_dir, **kw) for p in packings.values()]
+        # a run that could not be planned runs from its spec: its setup error becomes its failure
+        futures = {executor.submit(runner.run_one, p if p is not None else spec, out_dir, **kw):
+                   (plan, getattr(spec, "spec", spec))
+                   for (plan, spec), p in zip(items, planned)}
         for fut in as_completed(pack_futures):
             if on_packing is not None and fut.exception() is None:
                 on_packing(fut.result())

@@ -1,0 +1,30 @@
+"""Writing files so that a reader never sees half of one: write beside it, then rename over it.
+
+``write_atomic(path, text)`` for text; ``atomic(path)`` yields the temporary path for writers that
+want a path (pandas, csv, matplotlib) and renames it only when the block ends without an error.
+A kill or a full disk leaves the old file or none, never a truncated one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+
+
+@contextlib.contextmanager
+def atomic(path):
+    """Yield ``<path>.tmp``; on success rename it to ``path``, on error remove it."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_atomic(path, text: str, encoding: str = "utf-8") -> Path:
+    with atomic(path) as tmp:
+        tmp.write_text(text, encoding=encoding)
+    return Path(path)
