@@ -7,9 +7,10 @@
 Measured (with the real runner, `slt_cli.engine.runner.run_one`, one run at a time, each in a process
 of its own so that its CPU time and peak RSS are its own): one run of each test kind and its packing per
 profile; UCS at several profiles, seeds and loading rates (accuracy vs time); with --run-plans, whole
-plans on --workers workers.  Extrapolated (benchmarks/costs.py): every plan A–I and BR at the fast
-profile from those runs.  Raw numbers go to DIR/measurements.json; a rerun reuses every finished run and
-its recorded measurement (runs found finished without one are shown as cached, not timed).
+plans on --workers workers.  Extrapolated (benchmarks/extrapolation.py, with slt_cli/engine/costs.py):
+every plan A–I and BR at the fast profile from those runs.  Raw numbers go to DIR/measurements.json;
+a rerun reuses every finished run and its recorded measurement (runs found finished without one are
+shown as cached, not timed).
 """
 
 from __future__ import annotations
@@ -29,25 +30,12 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from benchmarks import report  # noqa: E402
-from slt_cli.engine import costs  # noqa: E402
+from benchmarks.extrapolation import KINDS, extrapolate_plans, kind_spec, model_check  # noqa: E402
+from benchmarks.machine import current_template_hashes, machine_info  # noqa: E402
 from slt_cli.files import write_atomic  # noqa: E402
 from slt_cli.units import fmt_duration  # noqa: E402
 
 MEASURE = Path(__file__).with_name("measure_one.py")
-KINDS = ("tension", "brazilian", "ucs", "ucs-elastic", "shear", "biaxial")
-# loading of the kinds that need one (plan G's middle normal stress; a low confinement)
-LOADING = {"shear": {"normal_stress": 2e6}, "biaxial": {"confining": 2e6}}
-
-
-def kind_spec(label: str, profile: str, seed: int = 1, rate_factor: float = 1.0) -> dict:
-    from slt_cli.engine import scenes
-
-    kind = "ucs" if label == "ucs-elastic" else label
-    loading = dict(LOADING.get(kind, {}))
-    if label == "ucs-elastic":
-        loading["elastic_only"] = 1.0
-    numerics = {"rate_factor": rate_factor} if rate_factor != 1.0 else None
-    return scenes.test_spec(kind, loading=loading, profile=profile, seed=seed, numerics=numerics)
 
 
 # -- measuring ---------------------------------------------------------------------------------
@@ -260,168 +248,6 @@ def run_plans(bench: Bench, names, workers: int) -> None:
             bench.touched.add(("plans", name))
         bench.save()
         bench.log(f"  plan {name}: {statuses} in {wall:.0f} s wall, {rec['cpu_s']:.0f} s CPU ({fresh} fresh)")
-
-
-# -- extrapolation (b) -------------------------------------------------------------------------
-def loaded_length(spec: dict) -> float:
-    from slt_cli.engine import scenes
-    from slt_cli.engine.kinds import KINDS
-
-    width, height = scenes.specimen_size(spec)
-    return width if KINDS[spec["kind"]].loads_width else height
-
-
-def units_of(spec: dict) -> float:
-    from slt_cli.engine import scenes
-
-    return costs.work_units(scenes.estimated_disks(spec), loaded_length(spec), spec["micro"]["rmin"])
-
-
-def cost_of(rec: dict) -> tuple[float | None, str]:
-    """CPU time if we measured it (robust on a shared machine), else the script's wall time."""
-    if rec.get("cpu_s"):
-        return rec["cpu_s"], "cpu"
-    if rec.get("wall_script_s"):
-        return rec["wall_script_s"], "wall"
-    return None, "none"
-
-
-def extrapolate_plans(data: dict, workers: int, profile: str = "fast") -> dict:
-    from slt_cli.engine import genesis, runner
-    from slt_cli.plans import definitions
-
-    runs = data["runs"]
-    refs = {}
-    # a kind without an ok run at `profile` falls back to its smoke run, scaled by the same law and
-    # corrected by the median measured/predicted ratio of the model check (section 2 of the doc)
-    checks = sorted(c["ratio"] for c in model_check(data))
-    correction = checks[len(checks) // 2] if checks else 1.0
-    for prof in (profile, "smoke"):
-        for label, keys in data.get("kinds", {}).get(prof, {}).items():
-            rec = runs.get(keys["run"])
-            if label == "ucs-elastic" or rec is None or rec.get("status") != "ok":
-                continue
-            cost, basis = cost_of(rec)
-            if cost is None or rec["kind"] in refs:
-                continue
-            factor = 1.0 if prof == profile else correction
-            refs[rec["kind"]] = {"cost": cost * factor, "basis": basis if prof == profile else
-                                 f"{basis}, from the {prof} run ({cost:.1f} s) x {factor:.2f}",
-                                 "units": units_of(kind_spec(label, prof)), "label": label,
-                                 "profile": prof}
-            # what the reference kind costs at `profile` (equal to `cost` when measured there)
-            profile_units = units_of(kind_spec(label, profile))
-            refs[rec["kind"]]["profile_units"] = profile_units
-            refs[rec["kind"]]["profile_cost"] = costs.scaled_cost(
-                refs[rec["kind"]]["cost"], refs[rec["kind"]]["units"], profile_units)
-    pack_points = [(r["n_disks"], cost_of(r)[0]) for r in runs.values()
-                   if r.get("kind") == "packing" and r.get("status") == "ok" and r.get("n_disks")
-                   and cost_of(r)[0]]
-    law = costs.power_law(pack_points) if pack_points else None
-    plans = []
-    all_runs: dict[str, float] = {}
-    all_packs: dict[str, float] = {}
-    for name in definitions.PLAN_NAMES:
-        items = definitions.expand(name, profile=profile)
-        seen: dict[str, float | None] = {}
-        packs: dict[str, float | None] = {}
-        kinds: dict[str, int] = {}
-        disks = []
-        for _, spec in items:
-            planned = runner.plan_run(spec)
-            if planned.key in seen:
-                continue
-            kinds[spec["kind"]] = kinds.get(spec["kind"], 0) + 1
-            ref = refs.get(spec["kind"])
-            seen[planned.key] = (costs.scaled_cost(ref["cost"], ref["units"], units_of(spec))
-                                 if ref else None)
-            disks.append(units_of(spec))
-            if planned.packing is not None and planned.packing.key not in packs:
-                ps = planned.packing.spec
-                n = genesis.estimate_disks(ps["width"], ps["height"], ps["rmin"], ps["ratio"], ps["porosity"])
-                packs[planned.packing.key] = costs.power_law_cost(*law, n) if law else None
-        known = [c for c in seen.values() if c is not None]
-        pknown = [c for c in packs.values() if c is not None]
-        complete = len(known) == len(seen) and len(pknown) == len(packs)
-        all_runs.update({k: v for k, v in seen.items() if v is not None})
-        all_packs.update({k: v for k, v in packs.items() if v is not None})
-        ref_units = [refs[k]["profile_units"] for k in kinds if k in refs]
-        plans.append({
-            "plan": name, "kinds": kinds, "runs": len(seen), "packings": len(packs),
-            "tests_s": sum(known) if known else None, "packings_s": sum(pknown) if pknown else None,
-            "estimate_s": costs.plan_seconds(known, pknown, workers) if complete else None,
-            "naive_s": (sum(refs[k]["profile_cost"] * n for k, n in kinds.items()) / workers
-                        if all(k in refs for k in kinds) else None),
-            "max_units_ratio": (max(disks) / min(ref_units)) if ref_units and disks else None,
-            "complete": complete,
-        })
-    total = (costs.plan_seconds(list(all_runs.values()), list(all_packs.values()), workers)
-             if all(p["complete"] for p in plans) else None)
-    return {"profile": profile, "workers": workers, "refs": refs, "packing_law": law,
-            "packing_points": pack_points, "plans": plans, "total_s": total,
-            "total_runs": len(all_runs), "total_packings": len(all_packs)}
-
-
-def model_check(data: dict) -> list[dict]:
-    """The scaling law tested on what we have: fast runs predicted from smoke runs of the same kind."""
-    out = []
-    kinds = data.get("kinds", {})
-    for label in KINDS:
-        s = kinds.get("smoke", {}).get(label)
-        f = kinds.get("fast", {}).get(label)
-        if not s or not f or label == "ucs-elastic":
-            continue
-        rs, rf = data["runs"].get(s["run"]), data["runs"].get(f["run"])
-        if not rs or not rf or rs.get("status") != "ok" or rf.get("status") != "ok":
-            continue  # a failed run stopped early or ran to a step limit: not a cost of the test
-        cs, bs = cost_of(rs)
-        cf, bf = cost_of(rf)
-        if cs is None or cf is None or bs != bf:
-            continue
-        pred = costs.scaled_cost(cs, units_of(kind_spec(label, "smoke")), units_of(kind_spec(label, "fast")))
-        out.append({"kind": label, "smoke_s": cs, "predicted_fast_s": pred, "measured_fast_s": cf,
-                    "basis": bs, "ratio": cf / pred})
-    return out
-
-
-# -- the machine -------------------------------------------------------------------------------
-def machine_info() -> dict:
-    info: dict = {"nproc": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                info["cpu"] = line.split(":", 1)[1].strip()
-                break
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemTotal"):
-                info["memory_gb"] = int(line.split()[1]) / 1024 ** 2
-    except OSError:
-        pass
-    try:
-        from slt_cli.engine.profile import YadeProfile
-
-        info["versions"] = YadeProfile.load().versions()
-    except Exception as err:  # noqa: BLE001
-        info["versions"] = {"error": str(err)}
-    git = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
-    info["commit"] = git.stdout.strip() if git.returncode == 0 else "none (no commit yet)"
-    dirty = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True)
-    info["dirty_files"] = len(dirty.stdout.splitlines()) if dirty.returncode == 0 else None
-    info["loadavg"] = os.getloadavg()
-    return info
-
-
-def current_template_hashes() -> dict:
-    from slt_cli.engine import templates
-
-    names = ("packing.py.j2",) + tuple(f"{k}.py.j2" for k in ("tension", "brazilian", "ucs", "shear", "biaxial"))
-    out = {}
-    for n in names:
-        try:
-            out[n] = templates.template_hash(n)
-        except Exception:  # noqa: BLE001
-            out[n] = None
-    return out
 
 
 def main(argv=None) -> int:

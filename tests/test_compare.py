@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from slt_cli.cli import cli
-from slt_cli.plans import compare as cmp
+from slt_cli import compare as cmp
 
 HEADER = ("table,coefficient,rmin_mm,ratio,strength_ratio,strength_ratio_lo,strength_ratio_hi,"
           "equation,plan,value,r2,source")

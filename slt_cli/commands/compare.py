@@ -19,7 +19,7 @@ from ..options import json_option
 def compare(left, right, coefficients, summary_only, as_json):
     """Compare table sets LEFT and RIGHT ('paper', 'yade' or folders; default paper vs yade)."""
     from ..errors import InputError
-    from ..plans import compare as cmp
+    from .. import compare as cmp
 
     doc = cmp.compare(left, right)
     if coefficients:

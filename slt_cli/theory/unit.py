@@ -286,6 +286,6 @@ def table6_rows(theta_lo: float = 30.0, theta_hi: float = 45.0, steps: int = 301
 
 
 def table6(theta_lo: float = 30.0, theta_hi: float = 45.0) -> dict:
-    """``{coef: (lo, hi)}``: table 6's theoretical ranges as computed here (``slt_cli.plans.compare``
+    """``{coef: (lo, hi)}``: table 6's theoretical ranges as computed here (``slt_cli.compare``
     reads this shape)."""
     return {coef: row["computed"] for coef, row in table6_rows(theta_lo, theta_hi).items()}

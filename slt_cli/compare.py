@@ -2,26 +2,27 @@
 
 Cells are matched on (coefficient, Rmin, Rmax/Rmin, strength ratio or its bin).  Table 6's theoretical
 ranges (theta 30-45 deg) come from ``slt_cli.theory.table6()`` (``{coefficient: (lo, hi)}``, computed
-from the unit's closed forms) when it is there, else from the paper's printed table 6 in ``table6.csv``
-next to this file, which also gives the printed theoretical and fitted ranges shown beside them.
+from the unit's closed forms); the paper's printed table 6 (``tables/paper/ranges/table06.csv``) gives
+the printed theoretical and fitted ranges shown beside them.  Reads table sets as ``lookup`` does.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
-from ..errors import TableError
+from . import theory
+from .errors import TableError
+from .paths import PAPER_TABLES
 
 KEYS = ["coefficient", "rmin_mm", "ratio", "strength_ratio", "strength_ratio_lo", "strength_ratio_hi"]
-TABLE6 = Path(__file__).with_name("table6.csv")
+TABLE6 = PAPER_TABLES / "ranges" / "table06.csv"  # a subfolder: not a coefficient table of the set
 
 
 def load_set(name_or_path) -> tuple[str, "object"]:
     """A table set as one DataFrame (coefficient files only), named as the user gave it."""
     import pandas as pd
 
-    from ..paths import table_set
+    from .paths import table_set
 
     text = str(name_or_path)
     folder = table_set(text)
@@ -55,15 +56,9 @@ def table6() -> dict[str, dict]:
                             "paper_fit_lo": float(r.paper_fit_lo), "paper_fit_hi": float(r.paper_fit_hi),
                             "theory_source": r.source}
             for r in pd.read_csv(TABLE6).itertuples()}
-    try:  # the theory module's own ranges, when it has them, win over the printed ones
-        from .. import theory
-        computed = getattr(theory, "table6", None)
-        if callable(computed):
-            for coef, (lo, hi) in dict(computed()).items():
-                rows.setdefault(coef, {}).update(theory_lo=float(lo), theory_hi=float(hi),
-                                                 theory_source="slt_cli.theory.table6()")
-    except Exception:  # noqa: BLE001 - a theory module in progress must not break compare
-        pass
+    for coef, (lo, hi) in theory.table6().items():  # the closed forms' ranges win over the printed ones
+        rows.setdefault(coef, {}).update(theory_lo=float(lo), theory_hi=float(hi),
+                                         theory_source="slt_cli.theory.table6()")
     return rows
 
 
