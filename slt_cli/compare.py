@@ -12,10 +12,10 @@ import math
 
 from . import theory
 from .errors import TableError
-from .paths import PAPER_TABLES
+from .paths import PAPER_TABLE6
 
 KEYS = ["coefficient", "rmin_mm", "ratio", "strength_ratio", "strength_ratio_lo", "strength_ratio_hi"]
-TABLE6 = PAPER_TABLES / "ranges" / "table06.csv"  # a subfolder: not a coefficient table of the set
+TABLE6 = PAPER_TABLE6
 
 
 def load_set(name_or_path) -> tuple[str, "object"]:

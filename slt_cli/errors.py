@@ -1,6 +1,7 @@
 """Errors a user can act on, grouped by the phase they happen in (as ASE's calculators do).
 
-The CLI turns each into one line on stderr and a non-zero exit code; no traceback.
+The CLI turns each into one line on stderr and a non-zero exit code; no traceback.  Each phase
+names its exit code in its class line (README: exit codes).
 """
 
 from __future__ import annotations
@@ -11,38 +12,31 @@ class SltError(Exception):
 
     exit_code = 1
 
+    def __init_subclass__(cls, exit_code: int | None = None, **kw):
+        super().__init_subclass__(**kw)
+        if exit_code is not None:
+            cls.exit_code = exit_code
 
-class InputError(SltError):
+
+class InputError(SltError, exit_code=2):
     """Bad user input: YAML, units, out-of-range values, unknown options."""
 
-    exit_code = 2
 
-
-class SetupError(SltError):
+class SetupError(SltError, exit_code=3):
     """The environment is not ready: YADE missing, template missing, folder not writable."""
 
-    exit_code = 3
 
-
-class RunError(SltError):
+class RunError(SltError, exit_code=4):
     """A simulation failed, diverged or timed out."""
 
-    exit_code = 4
 
-
-class ParseError(SltError):
+class ParseError(SltError, exit_code=5):
     """A result file could not be read or lacks what is needed."""
 
-    exit_code = 5
 
-
-class TableError(SltError):
+class TableError(SltError, exit_code=2):
     """A lookup outside a table's range, or a missing coefficient."""
 
-    exit_code = 2
 
-
-class Interrupted(SltError):
+class Interrupted(SltError, exit_code=130):  # 128 + SIGINT, as a shell reports an interrupted command
     """Ctrl-C or SIGTERM stopped the command; ``str(err)`` says what was kept and how to resume."""
-
-    exit_code = 130  # 128 + SIGINT, as a shell reports an interrupted command

@@ -15,6 +15,7 @@ from pathlib import Path
 ROOT = Path(os.environ.get("SLT_ROOT", Path(__file__).resolve().parent.parent))
 TABLES = ROOT / "tables"
 PAPER_TABLES = TABLES / "paper"
+PAPER_TABLE6 = PAPER_TABLES / "ranges" / "table06.csv"  # table 6's ranges: in a subfolder, not a table set's
 YADE_TABLES = TABLES / "yade"
 PLANS = TABLES / "plans"
 TEMPLATES = ROOT / "yade_templates"

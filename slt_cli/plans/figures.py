@@ -82,14 +82,20 @@ def _fig_coefficient(plt, plan, ok, result, at, folder, out):
     _save(fig, folder, f"{coef}_vs_ratio.png", out)
 
 
+def _per_geometry(plt, frame, x, y, labels, folder, name, out):
+    """y against x, one line per (Rmin, Rmax/Rmin); ``labels``: xlabel, ylabel, title."""
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    _scatter_by(ax, frame, x, y, ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
+    ax.set(xlabel=labels[0], ylabel=labels[1], title=labels[2])
+    _legend(ax)
+    _save(fig, folder, name, out)
+
+
 def _fig_B(plt, plan, ok, result, at, folder, out):
     g = ok.assign(K_D=ok["sigma_t_MPa"] / (ok["sigma_cn_MPa"] * equations.rr(ok["ratio"])))
     g = g.groupby(["rmin_mm", "ratio", "kk"], as_index=False)["K_D"].mean()
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    _scatter_by(ax, g, "kk", "K_D", ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
-    ax.set(xlabel="kk = kn/ks (-)", ylabel="K_D = σt / (σcn RR) (-)", title=f"plan B: K_D vs kk (eq. 9), {at}")
-    _legend(ax)
-    _save(fig, folder, "KD_vs_kk.png", out)
+    _per_geometry(plt, g, "kk", "K_D", ("kk = kn/ks (-)", "K_D = σt / (σcn RR) (-)",
+                                        f"plan B: K_D vs kk (eq. 9), {at}"), folder, "KD_vs_kk.png", out)
 
 
 def _fig_C(plt, plan, ok, result, at, folder, out):
@@ -124,21 +130,14 @@ def _fig_D(plt, plan, ok, result, at, folder, out):
 
 
 def _fig_E(plt, plan, ok, result, at, folder, out):
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    _scatter_by(ax, ok, "mu", "fc_MPa", ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
-    ax.set(xlabel="μ (-)", ylabel="fc (MPa)", title=f"plan E: fc vs μ (fig. 12a), {at}")
-    _legend(ax)
-    _save(fig, folder, "fig12a_fc_vs_mu.png", out)
+    _per_geometry(plt, ok, "mu", "fc_MPa", ("μ (-)", "fc (MPa)", f"plan E: fc vs μ (fig. 12a), {at}"),
+                  folder, "fig12a_fc_vs_mu.png", out)
 
 
 def _fig_F(plt, plan, ok, result, at, folder, out):
     for y, name, label in (("fc_MPa", "fig12b_fc_vs_Ec.png", "fc (MPa)"),
                            ("E_GPa", "fig13a_E_vs_Ec.png", "E (GPa)"), ("nu", "fig13b_nu_vs_Ec.png", "ν (-)")):
-        fig, ax = plt.subplots(figsize=(5, 3.6))
-        _scatter_by(ax, ok, "E_c_GPa", y, ["rmin_mm", "ratio"], "Rmin {:g} mm, Rmax/Rmin {:g}")
-        ax.set(xlabel="E_c (GPa)", ylabel=label, title=f"plan F: vs E_c, {at}")
-        _legend(ax)
-        _save(fig, folder, name, out)
+        _per_geometry(plt, ok, "E_c_GPa", y, ("E_c (GPa)", label, f"plan F: vs E_c, {at}"), folder, name, out)
 
 
 def _fig_shear(plt, plan, ok, result, at, folder, out):

@@ -8,10 +8,12 @@ reading is listed in docs/paper-errata.md ("## Theory").
 
 from __future__ import annotations
 
+import csv
 import math
 
 from ..equations import rr
 from ..errors import InputError
+from ..paths import PAPER_TABLE6
 
 DEFAULT_RATIO = 1.67  # Rmax/Rmin of table 3 (the paper's constant for plans C-I)
 
@@ -244,21 +246,16 @@ def summary(theta_deg: float, kk: float, ratio: float = DEFAULT_RATIO) -> dict:
 
 
 # ------------------------------------------------------------------------------------- table 6
-# Table 6 as printed (p. 1265): coefficient -> (theoretical range, fitted range).
-TABLE6_PRINTED = {
-    "a_D": ((2.0, 3.46), (1.26, 2.16)),
-    "b_D": ((2.31, 4.0), (0.48, 1.26)),
-    "c_D": ((1.15, 1.41), (0.55, 0.78)),
-    "d_D": ((0.33, 1.0), (0.26, 1.54)),
-    "a_U": ((1.41, 3.46), (1.11, 1.93)),
-    "b_U": ((5.67, 9.24), (1.01, 2.53)),
-    "c_U": ((1.33, 4.0), (1.74, 7.17)),
-    "d_U": ((1.0, 3.0), (0.08, 0.77)),
-    "e_U": ((0.33, 1.04), (0.25, 0.86)),
-    "f_U": ((0.77, 2.0), (2.02, 4.5)),
-    "g_U": ((0.33, 1.0), (1.95, 3.45)),
-    "h_U": ((1.0, 3.0), (1.698, 2.21)),
-}
+def _printed_table6() -> dict:
+    """Table 6 as printed: coefficient -> (theoretical range, fitted range), read from its one
+    transcription, tables/paper/ranges/table06.csv."""
+    with open(PAPER_TABLE6, newline="", encoding="utf-8") as fh:
+        return {r["coefficient"]: ((float(r["theory_lo"]), float(r["theory_hi"])),
+                                   (float(r["paper_fit_lo"]), float(r["paper_fit_hi"])))
+                for r in csv.DictReader(fh)}
+
+
+TABLE6_PRINTED = _printed_table6()
 
 # Which forms table 6's theoretical range spans: both axes of the unit where the paper has two.
 _TABLE6_FORMS = {
