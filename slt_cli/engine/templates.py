@@ -9,6 +9,7 @@ invalidates exactly the runs that used it.
 from __future__ import annotations
 
 import hashlib
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -44,8 +45,11 @@ def _template_names(env: jinja2.Environment, name: str, seen: set[str]) -> None:
 
 def _folder_state(root: str | None) -> tuple:
     folder = Path(root) if root else paths.TEMPLATES
-    return tuple(sorted((p.name, p.stat().st_mtime_ns, p.stat().st_size)
-                        for p in folder.glob("*") if p.is_file()))
+    try:
+        entries = [(e.name, e.stat()) for e in os.scandir(folder) if e.is_file()]
+    except OSError:
+        return ()
+    return tuple(sorted((name, st.st_mtime_ns, st.st_size) for name, st in entries))
 
 
 def template_hash(name: str, root: str | None = None) -> str:
