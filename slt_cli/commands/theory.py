@@ -72,7 +72,7 @@ def _print_table6() -> None:
 @click.command("theory")
 @click.option("--theta", type=float, default=None, help="the unit's angle θ in degrees, 0 < θ < 90 (paper: 30-45)")
 @click.option("--kk", type=float, default=None, help="stiffness ratio kn/ks > 0 (paper: 1-11)")
-@click.option("--ratio", type=float, default=DEFAULT_RATIO, show_default=True, help="Rmax/Rmin (RR = 1/(1+ratio))")
+@click.option("--ratio", type=float, default=DEFAULT_RATIO, show_default=True, help="Rmax/Rmin (sets RR = Rmin/L, section 1.2)")
 @click.option("--strength-ratio", type=float, default=None,
               help="τcs/σcn: also print each table-2 row's failure mode and strength")
 @json_option("One JSON object instead of a table.")
