@@ -1,6 +1,6 @@
 """Closed forms of section 1 for the representative unit (unit 5): eqs. 6-10, 12-26 and table 6.
 
-Angles are given in degrees.  kk = k_n/k_s, RR = 1/(1 + Rmax/Rmin).  Every function is pure (floats
+Angles are given in degrees.  kk = k_n/k_s, RR = Rmin/L (``equations.rr``).  Every function is pure (floats
 in, floats or dicts out).  Where the extracted text of the paper is garbled, the form used here is the
 one that the unit's linear solver (``solver.py``) and the paper's own numbers confirm; each such
 reading is listed in docs/paper-errata.md ("## Theory").
@@ -51,7 +51,7 @@ def n_of(theta_deg: float, kk: float) -> float:
     return (1.0 + s * s) * kk + c * c
 
 
-rr_of = rr  # RR = 1/(1 + Rmax/Rmin) = Rmin/L (equations.rr)
+rr_of = rr  # section 1.2, after eq. 7 (equations.rr)
 
 
 # ------------------------------------------------------------------------ contact forces, eqs. 6-8
