@@ -66,8 +66,20 @@ def _sigterm_interrupts():
         signal.signal(signal.SIGTERM, previous)
 
 
+def _one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
+def _report(message: str, code: int) -> int:
+    click.echo(f"slt: error: {message}", err=True)
+    return code
+
+
 class SltGroup(LazyGroup):
-    """Turns user-facing errors into one line and an exit code, and interrupts into exit 130."""
+    """Turns user-facing errors into one line and an exit code, and interrupts into exit 130.
+
+    Click's own errors (a bad option value, an unknown option, a missing argument) come out as
+    ``slt: error: …`` too, instead of Click's usage block: one format for every user error."""
 
     def invoke(self, ctx):
         try:
@@ -80,8 +92,27 @@ class SltGroup(LazyGroup):
             click.echo(f"slt: interrupted: {INTERRUPTED}", err=True)
             ctx.exit(Interrupted.exit_code)
         except SltError as err:
-            click.echo(f"slt: error: {err}", err=True)
+            click.echo(f"slt: error: {_one_line(err)}", err=True)
             ctx.exit(err.exit_code)
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            code = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
+                                standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as err:  # bare `slt`: the help, as Click prints it
+            click.echo(err.format_message(), err=True)
+            code = err.exit_code
+        except click.UsageError as err:
+            where = err.ctx.command_path if err.ctx is not None else "slt"
+            code = _report(f"{_one_line(err.format_message())} (see `{where} --help`)", err.exit_code)
+        except click.ClickException as err:
+            code = _report(_one_line(err.format_message()), err.exit_code)
+        except (click.Abort, KeyboardInterrupt):  # before or after a command ran
+            click.echo(f"slt: interrupted: {INTERRUPTED}", err=True)
+            code = Interrupted.exit_code
+        if not standalone_mode:
+            return code
+        sys.exit(code if isinstance(code, int) else 0)
 
 
 @click.group(cls=SltGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -91,11 +122,7 @@ def cli():
 
 
 def main(argv=None, obj=None):
-    try:
-        cli.main(args=argv, prog_name="slt", standalone_mode=True, obj=obj)
-    except KeyboardInterrupt:  # pragma: no cover - before or after a command ran
-        click.echo(f"slt: interrupted: {INTERRUPTED}", err=True)
-        sys.exit(Interrupted.exit_code)
+    cli.main(args=argv, prog_name="slt", standalone_mode=True, obj=obj)
 
 
 if __name__ == "__main__":  # pragma: no cover

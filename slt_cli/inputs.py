@@ -12,12 +12,12 @@ from typing import Annotated, Literal
 
 import yaml
 from pydantic import (
-    BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator,
+    BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator,
 )
 from pydantic_core import PydanticCustomError
 
 from .errors import InputError
-from .units import UnitParseError, to_si
+from .units import PLAUSIBLE_MAX, PLAUSIBLE_MIN, RATIO_MAX, UnitParseError, to_si
 
 
 def _quantity(dimension: str, default_unit: str):
@@ -35,14 +35,33 @@ Modulus = Annotated[float, _quantity("pressure", "GPa")]  # Young's modulus: def
 Radius = Annotated[float, _quantity("length", "mm")]  # particle radii: default mm
 
 
-def _positive(value: float, unit: float, unit_name: str, upper: float) -> float:
-    """> 0 and below a plausibility bound (a bare ``64000000`` read as MPa is caught here)."""
+def _positive(value: float, unit: float, unit_name: str, kind: str) -> float:
+    """> 0 and within the plausibility bounds of ``kind`` (units.PLAUSIBLE_MIN/MAX): a bare
+    ``64000000`` read as MPa, or ``1e-300 GPa``, is caught here."""
+    shown = {"v": f"{value / unit:g} {unit_name}", "u": unit_name}
     if value <= 0:
-        raise PydanticCustomError("range", "must be > 0, got {v}", {"v": f"{value / unit:g} {unit_name}"})
-    if value > upper:
+        raise PydanticCustomError("range", "must be > 0, got {v}", shown)
+    if value > PLAUSIBLE_MAX[kind]:
         raise PydanticCustomError(
-            "range", "implausibly large ({v}); plain numbers are in {u}, so write the unit",
-            {"v": f"{value / unit:g} {unit_name}", "u": unit_name})
+            "range", "implausibly large ({v}); plain numbers are in {u}, so write the unit", shown)
+    if value < PLAUSIBLE_MIN[kind]:
+        raise PydanticCustomError(
+            "range", "implausibly small ({v}); at least {lo} {u}",
+            {**shown, "lo": f"{PLAUSIBLE_MIN[kind] / unit:g}"})
+    return value
+
+
+def _number(value, what: str):
+    """A plain number; a numeric string passes too (YAML 1.1 reads ``1e9`` as text, not a float)."""
+    if isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            number = None
+        if number is not None and number == number and abs(number) != float("inf"):
+            return number
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise PydanticCustomError("type", "must be a number " + what + ", got {v!r}", {"v!r": repr(value)})
     return value
 
 
@@ -75,12 +94,21 @@ class TriaxialPeak(Strict):
     def _confining(cls, v):
         if v < 0:
             raise PydanticCustomError("range", "must be >= 0, got {v} MPa", {"v": f"{v / 1e6:g}"})
-        return _positive(v, 1e6, "MPa", 1e10) if v > 0 else v
+        return _positive(v, 1e6, "MPa", "stress") if v > 0 else v
 
     @field_validator("peak")
     @classmethod
     def _peak(cls, v):
-        return _positive(v, 1e6, "MPa", 1e10)
+        return _positive(v, 1e6, "MPa", "stress")
+
+    @model_validator(mode="after")
+    def _peak_above_confining(self):
+        if self.peak <= self.confining:
+            raise PydanticCustomError(
+                "consistency", "peak {p} MPa is not above its confining stress {c} MPa "
+                "(the peak axial stress sigma1 includes sigma3)",
+                {"p": f"{self.peak / 1e6:g}", "c": f"{self.confining / 1e6:g}"})
+        return self
 
 
 class Lab(Strict):
@@ -95,19 +123,17 @@ class Lab(Strict):
     @field_validator("brazilian_tensile_strength", "ucs")
     @classmethod
     def _strength(cls, v):
-        return _positive(v, 1e6, "MPa", 1e10)
+        return _positive(v, 1e6, "MPa", "stress")
 
     @field_validator("youngs_modulus")
     @classmethod
     def _modulus(cls, v):
-        return _positive(v, 1e9, "GPa", 1e13)
+        return _positive(v, 1e9, "GPa", "modulus")
 
     @field_validator("poisson_ratio", mode="before")
     @classmethod
     def _nu_number(cls, v):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise PydanticCustomError("type", "must be a number in [0, 0.5), got {v!r}", {"v!r": repr(v)})
-        return v
+        return _number(v, "in [0, 0.5)")
 
     @field_validator("poisson_ratio")
     @classmethod
@@ -115,6 +141,17 @@ class Lab(Strict):
         if not 0 <= v < 0.5:
             raise PydanticCustomError("range", "must be in [0, 0.5), got {v}", {"v": f"{v:g}"})
         return v
+
+    @model_validator(mode="after")
+    def _ucs_above_tensile(self):
+        # Rocks are several times stronger in compression than in tension (the paper's sandstone:
+        # 64 vs 5.99 MPa); ucs <= sigma_t is a swapped or mistyped field, and no lever reaches it.
+        if self.ucs <= self.brazilian_tensile_strength:
+            raise PydanticCustomError(
+                "consistency", "ucs {u} MPa is not above brazilian_tensile_strength {t} MPa; "
+                "a rock is stronger in compression than in tension (check for swapped fields)",
+                {"u": f"{self.ucs / 1e6:g}", "t": f"{self.brazilian_tensile_strength / 1e6:g}"})
+        return self
 
 
 class Particles(Strict):
@@ -126,20 +163,21 @@ class Particles(Strict):
     @field_validator("rmin")
     @classmethod
     def _rmin(cls, v):
-        return _positive(v, 1e-3, "mm", 1.0)
+        return _positive(v, 1e-3, "mm", "radius")
 
     @field_validator("ratio", mode="before")
     @classmethod
     def _ratio_number(cls, v):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise PydanticCustomError("type", "must be a number >= 1 (Rmax/Rmin), got {v!r}", {"v!r": repr(v)})
-        return v
+        return _number(v, ">= 1 (Rmax/Rmin)")
 
     @field_validator("ratio")
     @classmethod
     def _ratio(cls, v):
         if v < 1:
             raise PydanticCustomError("range", "must be >= 1 (Rmax/Rmin), got {v}", {"v": f"{v:g}"})
+        if v > RATIO_MAX:
+            raise PydanticCustomError("range", "implausibly large Rmax/Rmin {v}; at most {m}",
+                                      {"v": f"{v:g}", "m": f"{RATIO_MAX:g}"})
         return v
 
 
@@ -155,6 +193,16 @@ class Options(Strict):
     max_iter: int = 3  # adjusted sets simulated at most after the candidates
     adjust_kk: bool = False  # also correct kk from the simulated nu (eq. 19)
     strength_target: Literal["sigma_t", "fc", "both"] = "sigma_t"  # what sets sigma_cn (paper: sigma_t)
+
+    @field_validator("profile")
+    @classmethod
+    def _profile(cls, v):
+        from .engine.scenes import PROFILES
+
+        if v not in PROFILES:
+            raise PydanticCustomError("value", "unknown profile {v!r}; choose one of {p}",
+                                      {"v!r": repr(v), "p": ", ".join(PROFILES)})
+        return v
 
     @field_validator("tolerance", mode="before")
     @classmethod
@@ -257,7 +305,7 @@ def _explain(err: dict) -> str:
         return f"unknown key{allowed}"
     if kind in ("model_type", "dict_type"):
         return f"must be a mapping of keys, got {err.get('input')!r}"
-    if kind in ("unit", "range", "type", "value"):
+    if kind in ("unit", "range", "type", "value", "consistency"):
         return err["msg"]
     return f"{err['msg'].removeprefix('Value error, ')}, got {err.get('input')!r}"
 

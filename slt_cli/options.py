@@ -47,3 +47,21 @@ def kinds_of(ctx: click.Context):
 
 def json_option(help: str = "Print JSON (SI units) instead of text."):
     return click.option("--json", "as_json", is_flag=True, help=help)
+
+
+def ensure_folder(path: Path, option: str) -> Path:
+    """Create the folder an option names and make sure a file can be written in it, or raise
+    one SetupError naming the option and the path (under /proc, under a file, read-only)."""
+    import tempfile
+
+    from .errors import SetupError
+
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".slt-write-test-"):
+            pass
+    except OSError as err:
+        why = err.strerror or type(err).__name__
+        raise SetupError(f"{option} {path}: cannot create or write the folder ({why})") from None
+    return path

@@ -108,6 +108,14 @@ def _short(err: Exception) -> str:
     return str(err).splitlines()[0][:80] if str(err) else type(err).__name__
 
 
+# --- plausibility ---------------------------------------------------------------------------------
+# Bounds (SI) beyond which a value is a typo, not a rock: a bare ``64000000`` read as MPa, ``1e-300 GPa``,
+# ``1e300 mm``.  Shared by the YAML schema (inputs.py) and ``slt run``'s options, so both refuse alike.
+PLAUSIBLE_MAX = {"stress": 1e10, "modulus": 1e13, "radius": 1.0}    # 10 GPa, 10 TPa, 1 m
+PLAUSIBLE_MIN = {"stress": 1e3, "modulus": 1e6, "radius": 1e-6}     # 1 kPa, 1 MPa, 1 µm
+RATIO_MAX = 10.0  # Rmax/Rmin: the paper's plans use 1.2-3; beyond 10 a packing is a few giant disks
+
+
 # --- display -------------------------------------------------------------------------------------
 
 def _fmt(x: float, digits: int) -> str:

@@ -16,8 +16,8 @@ import click
 
 from .. import export
 from ..files import write_atomic
-from ..options import (PROFILES, json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
-                       workers_option)
+from ..options import (ensure_folder, json_option, kinds_of, out_option, profile_option, seed_option,
+                       timeout_option, workers_option)
 
 def _tolerance(ctx, param, value):
     if value is None:
@@ -29,6 +29,18 @@ def _tolerance(ctx, param, value):
         return parse_tolerance(value)
     except PydanticCustomError as err:
         raise click.BadParameter(str(err)) from None
+
+
+def _tables(inp, file, override):
+    """The coefficient tables; a bad set names where it was chosen (--tables or options.tables)."""
+    from .. import inputs, lookup
+    from ..errors import TableError
+
+    try:
+        return lookup.load(inputs.tables_location(inp, file, override))
+    except TableError as err:
+        where = "--tables" if override else f"{file}: options.tables"
+        raise TableError(f"{where}: {err}") from None
 
 
 def folder_name(name: str) -> str:
@@ -60,19 +72,19 @@ def folder_name(name: str) -> str:
 def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, out_dir, report_dir, timeout,
               max_iter, tolerance, strength_target, template_root):
     """Calibrate contact-bond micro-parameters for the rock described in FILE.yaml."""
-    from .. import inputs, lookup
+    from .. import inputs
     from ..calibrate import calibrate as run_calibration
     from ..calibrate import paper_case
 
     inp = inputs.load(file)
-    tables = lookup.load(inputs.tables_location(inp, file, tables_opt))
+    tables = _tables(inp, file, tables_opt)
     if analytic:
         _analytic(inp, tables, file, as_json)
         return
 
     from ..calibrate import verify as V
     from ..calibrate.report import render as render_analytic
-    from ..errors import InputError, Interrupted, RunError
+    from ..errors import Interrupted, RunError
 
     o = inp.options
     settings = V.Settings(profile=profile or o.profile, seed=o.seed if seed is None else seed,
@@ -81,10 +93,8 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
                           target=strength_target or o.strength_target,
                           workers=workers, out=out_dir, timeout=timeout, template_root=template_root,
                           kinds=kinds_of(ctx))
-    if settings.profile not in PROFILES:
-        raise InputError(f"{file}: options.profile: unknown profile {settings.profile!r}; "
-                         f"choose one of {', '.join(PROFILES)}")
-    report_dir = report_dir or out_dir / "calibrate" / folder_name(inp.name)
+    ensure_folder(out_dir, "--out")
+    report_dir = ensure_folder(report_dir, "--report") if report_dir else out_dir / "calibrate" / folder_name(inp.name)
     say = (lambda msg: None) if as_json else (lambda msg: click.echo(f"slt: {msg}", err=True))
     held = {}
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from ..options import json_option, out_option, profile_option, seed_option
+from ..options import ensure_folder, json_option, out_option, profile_option, seed_option
 
 from ..errors import InputError
 
@@ -48,7 +48,9 @@ def fit(spec, out_dir, to_dir, profile, seed, no_figures, verbose, as_json):
     from ..plans import fit as fitmod
 
     plans = definitions.parse_spec(spec)
-    to_dir = Path(to_dir) if to_dir is not None else FIT_TO
+    to_dir = ensure_folder(to_dir, "--to") if to_dir is not None else FIT_TO
+    if out_dir.is_dir():  # consolidated tables and figures are written into it
+        ensure_folder(out_dir, "--out")
     report = {"out": str(out_dir), "to": str(to_dir), "plans": {}, "files": {}, "notes": []}
     fitted = []
     for plan in plans:

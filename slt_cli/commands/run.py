@@ -13,42 +13,75 @@ from __future__ import annotations
 
 import json
 import math
+from typing import NamedTuple
 
 import click
 
-from ..options import json_option, out_option, profile_option, seed_option, timeout_option
+from ..options import ensure_folder, json_option, out_option, profile_option, seed_option, timeout_option
 
 from ..engine import scenes
 from ..engine.kinds import KINDS
-from ..errors import RunError
-from ..units import parse_quantity
+from ..errors import InputError, RunError
+from ..units import PLAUSIBLE_MAX, RATIO_MAX, parse_quantity
 
-# option -> (spec micro key, dimension, default unit of a plain number, help)
+class Opt(NamedTuple):
+    """One micro or loading option: its spec key, how a plain number reads, and its range in the
+    option's own unit (so an error says ``--ec: must be > 0, got -1 GPa``)."""
+
+    key: str
+    dimension: str
+    unit: str | None          # unit of a plain number and of the messages; None: dimensionless
+    help: str
+    low: float | None = None  # None: no lower bound
+    low_open: bool = False    # True: the value must exceed low
+    high: float | None = None
+
+
+_STRESS_MAX, _MODULUS_MAX, _RADIUS_MAX = (PLAUSIBLE_MAX[d] for d in ("stress", "modulus", "radius"))
 MICRO_OPTIONS = {
-    "rmin": ("rmin", "length", "mm", "minimum disk radius Rmin (plain number: mm)"),
-    "ratio": ("ratio", "dimensionless", None, "Rmax/Rmin"),
-    "sigma_cn": ("sigma_cn", "pressure", "MPa", "contact bond normal strength (plain number: MPa)"),
-    "tau_cs": ("tau_cs", "pressure", "MPa", "contact bond shear strength (plain number: MPa)"),
-    "kk": ("kk", "dimensionless", None, "stiffness ratio kn/ks"),
-    "ec": ("E_c", "pressure", "GPa", "contact modulus E_c (plain number: GPa)"),
-    "mu": ("mu", "dimensionless", None, "particle friction coefficient"),
-    "porosity": ("porosity", "dimensionless", None, "2D porosity of the packing"),
-    "density": ("density", "dimensionless", None, "disk density, kg/m3"),
-    "damping": ("damping", "dimensionless", None, "local damping (0.7 as in PFC)"),
+    "rmin": Opt("rmin", "length", "mm", "minimum disk radius Rmin (plain number: mm)",
+                0, True, _RADIUS_MAX * 1e3),
+    "ratio": Opt("ratio", "dimensionless", None, "Rmax/Rmin", 1, False, RATIO_MAX),
+    "sigma_cn": Opt("sigma_cn", "pressure", "MPa", "contact bond normal strength (plain number: MPa)",
+                    0, True, _STRESS_MAX / 1e6),
+    "tau_cs": Opt("tau_cs", "pressure", "MPa", "contact bond shear strength (plain number: MPa)",
+                  0, True, _STRESS_MAX / 1e6),
+    "kk": Opt("kk", "dimensionless", None, "stiffness ratio kn/ks", 0, True),
+    "ec": Opt("E_c", "pressure", "GPa", "contact modulus E_c (plain number: GPa)",
+              0, True, _MODULUS_MAX / 1e9),
+    "mu": Opt("mu", "dimensionless", None, "particle friction coefficient", 0, False),
+    "porosity": Opt("porosity", "dimensionless", None, "2D porosity of the packing"),
+    "density": Opt("density", "dimensionless", None, "disk density, kg/m3", 0, True),
+    "damping": Opt("damping", "dimensionless", None, "local damping (0.7 as in PFC)"),
 }
 LOADING_OPTIONS = {
-    "confining": ("confining", "pressure", "MPa", "biaxial confining stress (plain number: MPa)"),
-    "normal_stress": ("normal_stress", "pressure", "MPa", "direct shear normal stress (plain number: MPa)"),
+    "confining": Opt("confining", "pressure", "MPa", "biaxial confining stress (plain number: MPa)",
+                     0, False, _STRESS_MAX / 1e6),
+    "normal_stress": Opt("normal_stress", "pressure", "MPa",
+                         "direct shear normal stress (plain number: MPa)",
+                         0, False, _STRESS_MAX / 1e6),
 }
+_SCALE = {"mm": 1e-3, "MPa": 1e6, "GPa": 1e9, None: 1.0}
 
 
-def _parse(value, dimension, default_unit, field):
-    return parse_quantity(value, dimension, field, default_unit)
+def _parse(value, opt: Opt, name: str) -> float:
+    """The option's value in SI, refused (naming the option, in its unit) outside its range."""
+    flag = "--" + name.replace("_", "-")
+    si = parse_quantity(value, opt.dimension, flag, opt.unit)
+    shown = si / _SCALE[opt.unit]
+    unit = f" {opt.unit}" if opt.unit else ""
+    if opt.low is not None and (shown <= opt.low if opt.low_open else shown < opt.low):
+        bound = f"{opt.low:g}{unit if opt.low else ''}"
+        raise InputError(f"{flag}: must be {'>' if opt.low_open else '>='} {bound}, got {shown:g}{unit}")
+    if opt.high is not None and shown > opt.high:
+        raise InputError(f"{flag}: implausibly large ({shown:g}{unit}); at most {opt.high:g}{unit}"
+                         + ("" if not opt.unit else f" (a plain number is in {opt.unit})"))
+    return si
 
 
 def _options(fn):
-    for name, (_, _, _, help_) in reversed(list({**MICRO_OPTIONS, **LOADING_OPTIONS}.items())):
-        fn = click.option("--" + name.replace("_", "-"), name, default=None, metavar="Q", help=help_)(fn)
+    for name, opt in reversed(list({**MICRO_OPTIONS, **LOADING_OPTIONS}.items())):
+        fn = click.option("--" + name.replace("_", "-"), name, default=None, metavar="Q", help=opt.help)(fn)
     return fn
 
 
@@ -56,20 +89,50 @@ def build_spec(test, profile, seed, values: dict, elastic_only=False, numerics=N
     """The run's spec from CLI values (strings with units or None)."""
     micro, loading = {}, {}
     for table, target in ((MICRO_OPTIONS, micro), (LOADING_OPTIONS, loading)):
-        for name, (key, dim, unit, _) in table.items():
+        for name, opt in table.items():
             if values.get(name) is not None:
-                target[key] = _parse(values[name], dim, unit, "--" + name.replace("_", "-"))
+                if target is loading:
+                    _applies(opt.key, "--" + name.replace("_", "-"), test)
+                target[opt.key] = _parse(values[name], opt, name)
     if elastic_only:
+        _applies("elastic_only", "--elastic-only", test)
         loading["elastic_only"] = 1.0
-    return scenes.test_spec(test, micro=micro, loading=loading, profile=profile, seed=seed,
-                            numerics=numerics)
+    try:
+        return scenes.test_spec(test, micro=micro, loading=loading, profile=profile, seed=seed,
+                                numerics=numerics)
+    except InputError as err:
+        raise InputError(_as_option(str(err))) from None
+
+
+def _applies(key: str, flag: str, test: str) -> None:
+    """A loading option the test does not read is refused, not silently ignored."""
+    if key in KINDS[test].loading:
+        return
+    users = [k.name for k in KINDS if key in k.loading]
+    hint = " (a UCS test is unconfined: use `slt run biaxial --confining ...`)" if key == "confining" else ""
+    raise InputError(f"{flag} applies to {' and '.join(users)} only, not to {test}{hint}")
+
+
+def _as_option(message: str) -> str:
+    """scenes names spec fields (``micro.porosity``); say the option the user typed instead."""
+    for table in (MICRO_OPTIONS, LOADING_OPTIONS):
+        for name, opt in table.items():
+            for section in ("micro", "loading"):
+                field = f"{section}.{opt.key} "
+                if message.startswith(field):
+                    return f"--{name.replace('_', '-')}: " + message[len(field):]
+    return message
 
 
 def execute(spec, out, timeout):
-    """Run one spec; the seam tests and callers swap (runner.run_one)."""
+    """Run one spec; the seam tests and callers swap (runner.run_one).  YADE is checked first,
+    so a broken setup (e.g. a wrong SLT_YADE_PYTHONPATH) is a setup error, not a crashed run."""
     from ..engine import runner
+    from ..engine.profile import YadeProfile
 
-    return runner.run_one(spec, out, timeout=timeout)
+    profile = YadeProfile.load()
+    profile.check()
+    return runner.run_one(spec, out, profile=profile, timeout=timeout)
 
 
 def _estimate(spec: dict, out_dir) -> tuple[float, str]:
@@ -87,7 +150,7 @@ def human(props: dict, kinds=KINDS) -> str:
 
 
 @click.command("run")
-@click.argument("test", type=click.Choice(KINDS.names))
+@click.argument("test", metavar="TEST", type=click.Choice(KINDS.names))
 @_options
 @click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage); fc is then a lower bound")
 @profile_option()
@@ -102,6 +165,7 @@ def run(test, elastic_only, profile, seed, out_dir, timeout, as_json, **values):
     from .. import progress
 
     spec = build_spec(test, profile, seed, values, elastic_only=elastic_only)
+    ensure_folder(out_dir, "--out")
     show = progress.shown(as_json)
     seconds, how = _estimate(spec, out_dir) if show else (0.0, "")
     with progress.one_run(f"{test} ({profile})", seconds, how, show):

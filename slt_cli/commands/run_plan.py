@@ -13,8 +13,8 @@ from pathlib import Path
 
 import click
 
-from ..options import (json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
-                       workers_option)
+from ..options import (ensure_folder, json_option, kinds_of, out_option, profile_option, seed_option,
+                       timeout_option, workers_option)
 
 from ..engine import runner
 from ..engine.kinds import KINDS
@@ -144,9 +144,9 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
             _print_dry_run(spec, rows, est, workers, out_dir)
         return
 
+    ensure_folder(out_dir, "--out")
     yade = YadeProfile.load()
     yade.check()
-    out_dir.mkdir(parents=True, exist_ok=True)
     todo = [(plan, r["planned"]) for (plan, _), r in zip(items, rows) if not r["done"]]
     cached_failed = []
     for (plan, _), r in zip(items, rows):

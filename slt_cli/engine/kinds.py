@@ -66,6 +66,7 @@ class Kind:
     peak_strain_factor: float = 1.0       # estimated peak strain = factor * strength / E
     loads_width: bool = False             # the loaded length is the width (shear box), else the height
     disc: bool = False                    # the specimen is the disc inscribed in its square packing
+    loading: tuple = ()                   # the loading parameters its template reads (others: refused by slt run)
     template: str = field(default="")
 
     def __post_init__(self):
@@ -222,15 +223,15 @@ KINDS = Registry([
     Kind("ucs", aspect=1.0, widths=_widths(10e-3, 25e-3),
          strength=_fc_estimate,
          parse=_parse_ucs, outputs={"fc": ("fc_MPa", MPA), "E": ("E_GPa", GPA), "nu": ("nu", 1.0)},
-         summary=_sum_ucs, takes=("fc", "E", "nu")),
+         summary=_sum_ucs, takes=("fc", "E", "nu"), loading=("elastic_only",)),
     # a shear box deforms in shear (G ~ E / 2.5): its peak "strain" (displacement / width) is larger
     Kind("shear", aspect=1.0, widths=_widths(10e-3, 25e-3),
          strength=_shear_estimate,
          parse=_parse_shear, outputs={"tau_peak": ("tau_peak_MPa", MPA)}, summary=_sum_shear,
-         peak_strain_factor=2.5, loads_width=True),
+         peak_strain_factor=2.5, loads_width=True, loading=("normal_stress",)),
     Kind("biaxial", aspect=2.0, widths=_widths(8e-3, 20e-3),
          strength=_biaxial_estimate,
          parse=_parse_biaxial,
          outputs={"peak_deviator": ("peak_deviator_MPa", MPA), "sigma1_peak": ("sigma1_peak_MPa", MPA)},
-         summary=_sum_biaxial, takes=("sigma1_peak",)),
+         summary=_sum_biaxial, takes=("sigma1_peak",), loading=("confining",)),
 ])

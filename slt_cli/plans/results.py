@@ -18,7 +18,7 @@ from ..engine import identity
 from ..engine.kinds import KINDS
 from ..engine.parse import macro_properties
 from ..engine.spec import canonical_json
-from ..errors import SltError
+from ..errors import ParseError, SltError
 from ..files import atomic
 from . import definitions
 
@@ -197,11 +197,41 @@ def write(frame, plan: str, out_dir):
 
 
 def read(plan: str, out_dir):
-    """A plan's results.csv as written by consolidate (reason/result as text, blanks kept)."""
+    """A plan's results.csv as written by consolidate (reason/result as text, blanks kept).
+    A damaged table (empty, header only, malformed, columns missing) is a ParseError naming it."""
     import pandas as pd
 
-    return pd.read_csv(results_path(plan, out_dir), keep_default_na=True,
-                       dtype={"reason": str, "result": str, "run_key": str, "status": str})
+    path = results_path(plan, out_dir)
+    try:
+        frame = pd.read_csv(path, keep_default_na=True,
+                            dtype={"reason": str, "result": str, "run_key": str, "status": str})
+    except pd.errors.EmptyDataError:
+        raise ParseError(f"{path}: empty file; delete it, or rerun `slt run-plan {plan}` to rewrite it") from None
+    except (pd.errors.ParserError, ValueError, UnicodeDecodeError) as err:
+        raise ParseError(f"{path}: not a results table ({_first_line(err)}); delete it, or rerun "
+                         f"`slt run-plan {plan}` to rewrite it") from None
+    missing = [c for c in ["kind", "status", *INPUTS] if c not in frame.columns]
+    if missing:
+        raise ParseError(f"{path}: missing column(s) {', '.join(missing)}; not a table `slt run-plan` wrote")
+    if frame.empty:
+        raise ParseError(f"{path}: header only, no runs; delete it, or rerun `slt run-plan {plan}`")
+    for col in INPUTS:
+        if not pd.api.types.is_numeric_dtype(frame[col]):
+            bad = next(v for v in frame[col] if _not_number(v))
+            raise ParseError(f"{path}: column {col}: {bad!r} is not a number")
+    return frame
+
+
+def _first_line(err: Exception) -> str:
+    return " ".join(str(err).split())[:120] or type(err).__name__
+
+
+def _not_number(value) -> bool:
+    try:
+        float(value)
+    except (TypeError, ValueError):
+        return True
+    return False
 
 
 def summary(frame) -> dict:
