@@ -72,6 +72,8 @@ FILES = {
     "tolerance.yaml": GOOD_YAML + "options:\n  tolerance: 150\n",
     "options_typo.yaml": GOOD_YAML + "options:\n  tabels: paper\n",
     "good.yaml": GOOD_YAML,
+    "bad.json": "{not json",
+    "no_final.json": '{"name": "sandstone", "mode": "analytic"}',
     "a_file": "not a folder\n",
     "broken_tables/table4.csv": "table,coefficient\n4,K_B\n",
     "fitout/plans/C/results.csv": "",
@@ -185,6 +187,12 @@ CASES = [
     ("fit-to-in-proc", ["fit", "C", "--out", "header_only", "--to", "/proc/slt-x"], 3,
      ["--to /proc/slt-x: cannot create"]),
     ("fit-bad-spec", ["fit", "Q"], 2, ["unknown plan 'Q'"]),
+    # -- export: damaged reports, options, paths ---------------------------------------------
+    ("export-missing-report", ["export", "nope.json"], 2, ["nope.json: no such report"]),
+    ("export-damaged-report", ["export", "bad.json"], 2, ["bad.json: not a readable report.json"]),
+    ("export-analytic-result", ["export", "no_final.json"], 2, ["no_final.json: not a report of slt calibrate"]),
+    ("export-unknown-target", ["export", "bad.json", "--to", "abaqus"], 2, ["'--to'", "'abaqus'"]),
+    ("export-out-under-file", ["export", "bad.json", "--out", "a_file/x"], 3, ["--out a_file/x: cannot create"]),
     # -- compare, theory, doctor --------------------------------------------------------------
     ("compare-no-such-set", ["compare", "nowhere", "paper"], 2, ["table set 'nowhere'"]),
     ("compare-coefficient", ["compare", "paper", "paper", "--coefficient", "K_X"], 2, ["--coefficient 'K_X'"]),

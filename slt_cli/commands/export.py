@@ -25,7 +25,10 @@ import click
 def export(report, targets, out_dir):
     """Export the final set of a calibration report to YADE, PFC2D or JSON."""
     from .. import export as ex
+    from ..options import ensure_folder
 
+    if out_dir is not None:
+        ensure_folder(out_dir, "--out")
     doc = ex.load_report(report)
     made = ex.write(doc, out_dir or report.parent, targets or ex.TARGETS, base=report.parent.resolve())
     for t, path in made.items():
