@@ -109,7 +109,8 @@ def _applies(key: str, flag: str, test: str) -> None:
     if key in KINDS[test].loading:
         return
     users = [k.name for k in KINDS if key in k.loading]
-    hint = " (a UCS test is unconfined: use `slt run biaxial --confining ...`)" if key == "confining" else ""
+    hint = (" (a UCS test is unconfined: use `slt run biaxial --confining ...`)"
+            if key == "confining" and test == "ucs" else "")
     raise InputError(f"{flag} applies to {' and '.join(users)} only, not to {test}{hint}")
 
 
