@@ -42,6 +42,7 @@ class Cell:
     r2: float | None = None
     source: str = ""
     file: str = ""
+    n_runs: int | None = None  # runs behind a fitted cell (slt fit)
 
     def as_dict(self) -> dict:
         keys = ("table", "coefficient", "value", "rmin_mm", "ratio", "strength_ratio",

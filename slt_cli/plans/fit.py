@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import equations as eq
 from ..files import atomic
+from ..lookup import Cell
 from ..engine.parse import mohr_coulomb as envelope
 
 # Strength-ratio bins of tables 7 and 12 (tau_cs/sigma_cn); [1, 1] gives only a + b.
@@ -26,20 +27,12 @@ EQ13_MAX_RATIO = 1.0      # plan D: eq. 13 (shear branch) at tau_cs/sigma_cn <= 
 GEOMETRY = ["rmin_mm", "ratio"]
 
 
-@dataclass
-class Cell:
-    table: str
-    coefficient: str
-    value: float
-    r2: float
-    n_runs: int
-    plan: str
-    equation: str
-    rmin_mm: float | None = None
-    ratio: float | None = None
-    strength_ratio: float | None = None
-    strength_ratio_lo: float | None = None
-    strength_ratio_hi: float | None = None
+def _cell(table: str, coefficient: str, value, r2, n_runs: int, plan: str, equation: str,
+          rmin_mm=None, ratio=None, strength_ratio=None, **bins) -> Cell:
+    """A fitted cell, as lookup reads cells (lookup.Cell), with its fit's R^2 and run count."""
+    return Cell(table=table, coefficient=coefficient, value=float(value), r2=float(r2), n_runs=int(n_runs),
+                plan=plan, equation=equation, rmin_mm=rmin_mm, ratio=ratio, strength_ratio=strength_ratio,
+                **bins)
 
 
 @dataclass
@@ -120,7 +113,7 @@ def _through_origin(frame, plan, table, coef, y_col, x_of, equation) -> FitResul
         if not _enough(res, _distinct(x), 2, f"{coef} at {_geo_label(rmin, ratio)} (distinct x)"):
             continue
         (k,), r2 = linear(np.asarray(x)[:, None], g[y_col].to_numpy(float))
-        res.cells.append(Cell(table, coef, float(k), r2, len(g), plan, equation, rmin, ratio))
+        res.cells.append(_cell(table, coef, float(k), r2, len(g), plan, equation, rmin, ratio))
     return res
 
 
@@ -151,8 +144,8 @@ def fit_B(frame) -> FitResult:
             continue
         k9 = g["sigma_t_MPa"].to_numpy(float) / (g["sigma_cn_MPa"].to_numpy(float) * RR)
         (a, b), r2 = linear(np.column_stack([np.ones_like(kk), 1.0 / (kk + 1.0)]), k9)
-        res.cells += [Cell("table05", "a_D", a, r2, len(g), "B", "9", rmin, ratio),
-                      Cell("table05", "b_D", b, r2, len(g), "B", "9", rmin, ratio)]
+        res.cells += [_cell("table05", "a_D", a, r2, len(g), "B", "9", rmin, ratio),
+                      _cell("table05", "b_D", b, r2, len(g), "B", "9", rmin, ratio)]
         k10 = g["sigma_t_MPa"].to_numpy(float) / (g["sigma_cn_MPa"].to_numpy(float) * (1 - RR))
         try:
             (c, d), r2 = curve(eq.eq10_k, kk, k10, p0=(0.7, 1.0),
@@ -160,8 +153,8 @@ def fit_B(frame) -> FitResult:
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan B: eq. 10 at {_geo_label(rmin, ratio)} did not converge ({err})")
             continue
-        res.cells += [Cell("table05", "c_D", c, r2, len(g), "B", "10", rmin, ratio),
-                      Cell("table05", "d_D", d, r2, len(g), "B", "10", rmin, ratio)]
+        res.cells += [_cell("table05", "c_D", c, r2, len(g), "B", "10", rmin, ratio),
+                      _cell("table05", "d_D", d, r2, len(g), "B", "10", rmin, ratio)]
     return res
 
 
@@ -178,13 +171,13 @@ def _bins(frame, y_col, plan, table, names, equation, res: FitResult) -> None:
             if not _enough(res, len(g), 2, f"a + b at strength ratio {lo:g}"):
                 continue
             (k,), r2 = linear(x[:, None], y)
-            res.cells.append(Cell(table, f"a_plus_b_{names}", k, r2, n_runs, plan, equation, **where))
+            res.cells.append(_cell(table, f"a_plus_b_{names}", k, r2, n_runs, plan, equation, **where))
             continue
         if not _enough(res, len(g), 3, f"a, b at strength ratio {lo:g}-{hi:g}"):
             continue
         (a, b), r2 = linear(np.column_stack([x, t]), y)
-        res.cells += [Cell(table, f"a_{names}", a, r2, n_runs, plan, equation, **where),
-                      Cell(table, f"b_{names}", b, r2, n_runs, plan, equation, **where)]
+        res.cells += [_cell(table, f"a_{names}", a, r2, n_runs, plan, equation, **where),
+                      _cell(table, f"b_{names}", b, r2, n_runs, plan, equation, **where)]
 
 
 def fit_C(frame) -> FitResult:
@@ -238,16 +231,16 @@ def fit_D(frame) -> FitResult:
                 continue
             ks = fc / (g["tau_cs_MPa"].to_numpy(float) * RR)
             (c, d), r2 = linear(np.column_stack([np.ones_like(kk), kk + 1.0]), ks)
-            res.cells += [Cell("table08", "c_U", c, r2, len(g), "D", "13", rmin, ratio, sr),
-                          Cell("table08", "d_U", d, r2, len(g), "D", "13", rmin, ratio, sr)]
+            res.cells += [_cell("table08", "c_U", c, r2, len(g), "D", "13", rmin, ratio, sr),
+                          _cell("table08", "d_U", d, r2, len(g), "D", "13", rmin, ratio, sr)]
         else:
             use = kk > 1.0  # eq. 12 has its pole at kk = 1
             if not _enough(res, _distinct(kk[use]), 3, f"eq. 12 at {label} (distinct kk > 1)"):
                 continue
             kn = fc[use] / (g["sigma_cn_MPa"].to_numpy(float)[use] * (1 - RR))
             (a, b), r2 = linear(np.column_stack([np.ones(use.sum()), 1.0 / (kk[use] - 1.0)]), kn)
-            res.cells += [Cell("table08", "a_U", a, r2, int(use.sum()), "D", "12", rmin, ratio, sr),
-                          Cell("table08", "b_U", b, r2, int(use.sum()), "D", "12", rmin, ratio, sr)]
+            res.cells += [_cell("table08", "a_U", a, r2, int(use.sum()), "D", "12", rmin, ratio, sr),
+                          _cell("table08", "b_U", b, r2, int(use.sum()), "D", "12", rmin, ratio, sr)]
 
     for (rmin, ratio), g in frame.groupby(GEOMETRY, sort=True):
         g = _ok(g, "E_GPa")
@@ -261,7 +254,7 @@ def fit_D(frame) -> FitResult:
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan D: eq. 16 at {_geo_label(rmin, ratio)} did not converge ({err})")
             continue
-        res.cells += [Cell("table10", n, v, r2, len(g), "D", "16", rmin, ratio)
+        res.cells += [_cell("table10", n, v, r2, len(g), "D", "16", rmin, ratio)
                       for n, v in (("e_U", e), ("f_U", f), ("g_U", gg))]
 
     for (rmin, ratio, sr), g in frame.groupby(GEOMETRY + ["strength_ratio"], sort=True):
@@ -274,7 +267,7 @@ def fit_D(frame) -> FitResult:
         except (RuntimeError, ValueError) as err:
             res.notes.append(f"plan D: eq. 19 at {_geo_label(rmin, ratio, sr)} did not converge ({err})")
             continue
-        res.cells.append(Cell("table11", "h_U", h, r2, len(g), "D", "19", rmin, ratio, sr))
+        res.cells.append(_cell("table11", "h_U", h, r2, len(g), "D", "19", rmin, ratio, sr))
     return res
 
 
@@ -299,7 +292,7 @@ def fit_H(frame) -> FitResult:
             res.notes.append(f"plan H: eq. 26 at {_geo_label(rmin, ratio)} did not converge ({err})")
             continue
         n = int(g["n_runs"].sum())
-        res.cells += [Cell("table13", nm, v, r2, n, "H", "26", rmin, ratio)
+        res.cells += [_cell("table13", nm, v, r2, n, "H", "26", rmin, ratio)
                       for nm, v in (("b_s", b), ("c_s", c), ("d_s", d))]
     return res
 
