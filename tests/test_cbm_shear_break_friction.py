@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import json
 import subprocess
-from pathlib import Path
 
 import pytest
 
+from slt_cli.engine.templates import render
+from slt_cli.equations import THICKNESS
 from yade_helpers import yade_or_skip
 
 pytestmark = pytest.mark.yade
 
-CBM = (Path(__file__).resolve().parents[1] / "yade_templates" / "_cbm.py.j2").read_text()
+CBM = render("_cbm.py.j2", {"thickness": THICKNESS})
 R1, R2, E_C, KK, SCN, TCS, MU = 2e-4, 3e-4, 1e10, 3.5, 2e7, 5e7, 10.0
 AREA = 2 * R1
 F0 = 3 * TCS * AREA                       # compression: mu*F0 = 30 x the shear strength
@@ -27,7 +28,7 @@ F0 = 3 * TCS * AREA                       # compression: mu*F0 = 30 x the shear 
 SCRIPT = """
 import json, sys
 R1, R2, E_C, KK, SCN, TCS, MU = %r
-AREA = 2.0 * R1 * T
+AREA = bond_area(R1, R2)
 KN = E_C * AREA / (R1 + R2)
 DU = 1e-3 * TCS * AREA / KN
 out = {}

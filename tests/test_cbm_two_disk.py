@@ -16,6 +16,7 @@ import pytest
 
 from slt_cli.engine.spec import canonical_json
 from slt_cli.engine.templates import render, template_hash
+from slt_cli.equations import THICKNESS
 from yade_helpers import yade_or_skip
 
 pytestmark = pytest.mark.yade
@@ -36,7 +37,8 @@ def res(tmp_path_factory):
     out = folder / "result.h5"
     script = folder / "script.py"
     script.write_text(render("two_disk.py.j2", {"spec_json": canonical_json(SPEC), "output": str(out),
-                                                "template_hash": template_hash("two_disk.py.j2")}))
+                                                "template_hash": template_hash("two_disk.py.j2"),
+                                                "thickness": THICKNESS}))
     proc = subprocess.run(profile.command(script), env=profile.env(), cwd=folder, capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]

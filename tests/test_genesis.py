@@ -1,26 +1,28 @@
 """Packing specs, template contexts and the rendered genesis / CBM scripts (no YADE needed).
 
-Golden files: tests/golden/packing.py, tests/golden/two_disk.py (regenerate: SLT_UPDATE_GOLDEN=1).
+Golden files: tests/golden/packing.py, tests/golden/two_disk.py (regenerate: SLT_UPDATE_GOLDEN=1;
+the policy is tests/golden_files.py's: the CBM include is cut out).
 """
 
 from __future__ import annotations
 
 import ast
 import json
-import os
 import re
 
 import pytest
+from jinja2 import meta
 
+from golden_files import check, cut_cbm
 from slt_cli.engine import genesis
 from slt_cli.engine.identity import plan_packing
 from slt_cli.engine.spec import canonical_json
-from slt_cli.engine.templates import render, template_hash
+from slt_cli.engine.templates import environment, render, template_hash
+from slt_cli.equations import THICKNESS
 from slt_cli.errors import InputError
-from slt_cli.paths import ROOT, TEMPLATES
+from slt_cli.paths import TEMPLATES
 from yade_helpers import packing_context
 
-GOLDEN = ROOT / "tests" / "golden"
 PAPER = dict(width=50e-3, height=50e-3, rmin=0.2e-3, ratio=1.67)
 
 
@@ -100,37 +102,31 @@ def test_scripts_import_only_yade_numpy_h5py_and_stdlib_and_open_no_socket(tmp_p
     assert not FORBIDDEN.search(text), FORBIDDEN.search(text).group(0)
     if name == "packing.py.j2":
         text, _ = _render_packing(tmp_path)
-    elif name == "two_disk.py.j2":
-        text = render(name, {"spec_json": "{}", "output": "/x.h5", "template_hash": "h"})
+    else:
+        text = render(name, {"spec_json": "{}", "output": "/x.h5", "template_hash": "h",
+                             "thickness": THICKNESS})
     assert _imports(text) <= {"math", "numpy", "yade", "h5py", "json", "os", "sys", "time"}, _imports(text)
 
 
-def test_cbm_include_is_plain_python_without_template_variables():
-    text = (TEMPLATES / "_cbm.py.j2").read_text()
-    assert "{{" not in text
-    assert render("_cbm.py.j2", {}) .strip().splitlines()[-1] == text.strip().splitlines()[-1]
+def test_cbm_include_needs_only_the_thickness_and_renders_to_plain_python():
+    source = (TEMPLATES / "_cbm.py.j2").read_text()
+    assert meta.find_undeclared_variables(environment().parse(source)) == {"thickness"}
+    assert "{{" not in (TEMPLATES / "_cbm_state.py.j2").read_text()
+    text = render("_cbm.py.j2", {"thickness": 0.5})
+    assert "\nT = 0.5 " in text and text.rstrip().endswith("(length * T)")  # _cbm_state pasted at its end
     ast.parse(text)
-
-
-def _golden(name: str, text: str):
-    path = GOLDEN / name
-    if os.environ.get("SLT_UPDATE_GOLDEN") == "1" or not path.exists():
-        if not path.exists() and os.environ.get("SLT_UPDATE_GOLDEN") != "1":
-            pytest.fail(f"golden file {path} missing; create it with SLT_UPDATE_GOLDEN=1")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    assert text == path.read_text(), f"{name} changed; if intended, rerun with SLT_UPDATE_GOLDEN=1"
 
 
 def test_golden_packing_script(tmp_path):
     text, _ = _render_packing(tmp_path)
-    # the template hash line depends on every template's text: compare the rest
-    _golden("packing.py", re.sub(r'TEMPLATE_HASH = "[0-9a-f]+"', 'TEMPLATE_HASH = "<hash>"', text))
+    # the run key and template hash lines depend on every template's text: compare the rest
+    text = re.sub(r'(TEMPLATE_HASH|RUN_KEY) = "[0-9a-f]+"', r'\1 = "<hash>"', text)
+    check("packing.py", cut_cbm(text, THICKNESS))
 
 
 def test_golden_two_disk_script():
     spec = {"kind": "two_disk", "r1": 2e-4, "r2": 3e-4, "E_c": 1e10, "kk": 3.5, "sigma_cn": 2e7,
             "tau_cs": 5e7, "mu": 0.5, "density": 2650.0}
     text = render("two_disk.py.j2", {"spec_json": canonical_json(spec), "output": "/abs/td.h5",
-                                     "template_hash": "<hash>"})
-    _golden("two_disk.py", text)
+                                     "template_hash": "<hash>", "thickness": THICKNESS})
+    check("two_disk.py", cut_cbm(text, THICKNESS))

@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 from slt_cli.engine import genesis
-from slt_cli.engine.templates import environment, render
 from slt_cli.engine.identity import plan_packing
+from slt_cli.engine.templates import environment, render
+from slt_cli.equations import THICKNESS
 from yade_helpers import packing_context, yade_or_skip
 
 pytestmark = pytest.mark.yade
@@ -139,7 +140,7 @@ print("RESULT " + json.dumps(res))
 def bonded(runs):
     profile, base, (path, _, _), _ = runs
     script = base / "bond.py"
-    text = environment().from_string(BOND_SCRIPT).render()
+    text = environment().from_string(BOND_SCRIPT).render(thickness=THICKNESS)
     script.write_text(f"PATH = {str(path)!r}\n" + text)
     proc = subprocess.run(profile.command(script), env=profile.env(), cwd=base, capture_output=True,
                           text=True, timeout=120)

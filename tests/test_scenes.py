@@ -1,6 +1,7 @@
 """scenes: spec normalization, profiles and specimen sizes, the loading-rate rule, contexts that render."""
 
 import math
+import re
 
 import pytest
 
@@ -118,7 +119,6 @@ def test_context_renders_every_template(kind, tmp_path):
     assert lines[0].startswith("# slt-spec: {") and lines[1] == f"# slt-output: {out}"
     assert '"packing_key":"pppppppppppppppp"' in lines[0]
     compile(text, name, "exec")  # valid Python
-    import re
     assert set(re.findall(r"gravity=\([^)]*\)", text)) <= {"gravity=(0, 0, 0)"}  # no gravity anywhere
     assert "GravityEngine" not in text and "Recorder" not in text
     assert "momentRotationLaw=True" not in text
@@ -131,8 +131,9 @@ def test_only_the_walls_a_test_needs():
         name = KINDS.template_for(s)
         ctx = scenes.context(s, output="/o/r.h5", packing_path="/p.h5", run_key="k", template_hash="h")
         body = templates.render(name, ctx)
-        return body.split("# ---- ", 2)[-1]  # the test's own part, after the includes
-    assert render("ucs").count("wall((") == 2
-    assert render("biaxial").count("wall((") == 4
-    assert render("tension").count("wall((") == 0 and render("brazilian").count("wall((") == 0
+        return re.split(r"\n# ---- (?!_)", body, maxsplit=1)[1]  # the test's own part (after the includes)
+    assert 'set_up(walls=walls_on("bottom", "top"))' in render("ucs")
+    assert 'set_up(walls=walls_on("bottom", "top", "left", "right"))' in render("biaxial")
+    assert "set_up()" in render("tension") and "set_up(carve=carve_disc)" in render("brazilian")
+    assert "walls_on" not in render("tension") + render("brazilian") + render("shear")
     assert render("shear").count("box((") == 6

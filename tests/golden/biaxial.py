@@ -4,14 +4,36 @@
 # Rendered by slt from yade_templates/biaxial.py.j2; rerun by hand with
 #   OMP_NUM_THREADS=1 PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py /usr/bin/python3.11 script.py
 # Self-contained: imports only yade, numpy, h5py and the standard library.
+# A test template includes this block and keeps only what is its own: its loading, what it samples
+# and its stop. Here: the set-up (set_up), the loading stage's sampling loop (sample_loop) and the
+# result file (finish); the CBM include (_cbm.py.j2) comes last.
 import json
 import math
-import os
-import sys
 import time
 
-import h5py
 import numpy as np
+
+# ---- _h5.py.j2: the one atomic HDF5 write of every slt script (slt) ----
+import os
+
+import h5py
+
+
+def write_h5(path, fill):
+    """fill(f) writes path + '.tmp', which is then renamed to path: a reader never sees a half-written
+    file, and a killed script leaves at most the .tmp, which nothing reads as a result."""
+    tmp = path + ".tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with h5py.File(tmp, "w") as f:
+        fill(f)
+    os.replace(tmp, path)
+
+
+def set_attrs(obj, values):
+    """HDF5 attributes of a file, group or dataset from a dict."""
+    for k, v in values.items():
+        obj.attrs[k] = v
+
 
 SPEC = json.loads(r'''{"kind":"biaxial","loading":{"aspect":2.0,"confining":1000000.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.006051999999999999,"grip":0.000668,"height":0.016,"locked_stress":100000.0,"sample_time":1.007146305161271e-05,"strain_limit":0.036312,"strain_rate":6.009057441789365,"strength_est":34000000.0,"transit_time":1.007146305161271e-05,"transits_to_peak":100.0,"velocity":0.09614491906862985,"wave_speed":1588.6470434340692,"width":0.008},"seed":1}''')
 OUTPUT = "/slt-out/runs/fedcba9876543210/result.h5"
@@ -21,7 +43,6 @@ RUN_KEY = "fedcba9876543210"
 TEMPLATE_HASH = "golden"
 KIND = "biaxial"
 SEED = 1
-THICKNESS = 1.0          # m (2D model of unit thickness)
 DAMPING = 0.7              # Cundall local damping (PFC's usual 0.7)
 DT_SAFETY = 0.7          # dt = DT_SAFETY * critical dt from the real contact stiffnesses
 POST_PEAK = 0.7          # stop once the stress fell to this fraction of its peak
@@ -29,7 +50,6 @@ STRAIN_RATE = 6.009057441789365      # 1/s, from the quasi-static criterion (slt
 VELOCITY = 0.09614491906862985            # m/s, platen speed = STRAIN_RATE * loaded length
 EPS_PEAK_EST = 0.006051999999999999    # rough peak strain, only for sampling and limits
 E_EST = 5617977528.089889                  # Pa, rough Young's modulus (table 9's K_E), for servo gains
-STIFFNESS_EST = 5617977528.089889 * THICKNESS  # N/m, a square specimen's stiffness seen by one platen
 STRENGTH_EST = 34000000.0    # rough peak stress (Pa), only for the stop rule's noise floor
 STRAIN_LIMIT = 0.036312    # stop here whatever happens
 SAMPLE_TIME = 1.007146305161271e-05      # s of simulated time between rows of /series
@@ -74,30 +94,19 @@ def yade_version():
 
 
 def write_result(status, reason, series, specimen, steps, dt, extra=None):
-    """Write OUTPUT.tmp and rename it: a reader never sees a half-written file."""
-    tmp = OUTPUT + ".tmp"
-    os.makedirs(os.path.dirname(os.path.abspath(OUTPUT)), exist_ok=True)
-    with h5py.File(tmp, "w") as f:
-        f.attrs["status"] = status
-        f.attrs["reason"] = reason
-        f.attrs["kind"] = KIND
-        f.attrs["spec"] = json.dumps(SPEC, sort_keys=True, separators=(",", ":"))
-        f.attrs["run_key"] = RUN_KEY
-        f.attrs["seed"] = SEED
-        f.attrs["yade_version"] = yade_version()
-        f.attrs["template_hash"] = TEMPLATE_HASH
-        f.attrs["steps"] = int(steps)
-        f.attrs["dt"] = float(dt)
-        f.attrs["wall_time"] = time.time() - T0
-        for k, v in (extra or {}).items():
-            f.attrs[k] = v
+    """The run's HDF5 file, written atomically (write_h5)."""
+    def fill(f):
+        set_attrs(f, dict(status=status, reason=reason, kind=KIND,
+                          spec=json.dumps(SPEC, sort_keys=True, separators=(",", ":")), run_key=RUN_KEY,
+                          seed=SEED, yade_version=yade_version(), template_hash=TEMPLATE_HASH,
+                          steps=int(steps), dt=float(dt), wall_time=time.time() - T0))
+        set_attrs(f, extra or {})
         g = f.create_group("series")
         for n in series.names:
             g.create_dataset(n, data=np.asarray(series.rows[n], dtype="f8"))
-        s = f.create_group("specimen")
-        for k, v in specimen.items():
-            s.attrs[k] = v
-    os.replace(tmp, OUTPUT)
+        set_attrs(f.create_group("specimen"), specimen)
+
+    write_h5(OUTPUT, fill)
 
 
 class PeakStop:
@@ -114,6 +123,7 @@ class PeakStop:
         self.peak = 0.0
 
     def __call__(self, stress, strain):
+        """'post-peak', 'strain-limit' or None; Diverged on a non-finite reading."""
         if not (math.isfinite(stress) and math.isfinite(strain)):
             raise Diverged("stress or strain is not finite (%r, %r)" % (stress, strain))
         self.peak = max(self.peak, stress)
@@ -124,7 +134,7 @@ class PeakStop:
         return None
 
 
-def check_divergence(ids, box):
+def check_divergence(box):
     """Raise Diverged with the CBM include's reason (NaN, disks gone, runaway kinetic energy)."""
     why = divergence_reason(*box, ke_limit=KE_LIMIT)
     if why:
@@ -134,8 +144,7 @@ def check_divergence(ids, box):
 MICRO = SPEC["micro"]
 BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
 LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
-
-
+SPECIMEN = {"packing_key": PACKING_KEY}   # /specimen attributes, filled as the run goes
 RELAX = {"gap": 0.0}
 
 
@@ -211,6 +220,52 @@ def bond_and_time_step(ids, specimen, width, height, packing):
     return n_bonds
 
 
+class Scene:
+    """A bonded specimen ready to load: its packing, disk ids, outer box, walls and bond count."""
+
+    def __init__(self, packing, ids, box):
+        self.packing, self.ids, self.box = packing, ids, box
+        self.x_lo, self.x_hi, self.y_lo, self.y_hi = box
+        self.width, self.height = box[1] - box[0], box[3] - box[2]
+        self.walls, self.n_bonds = {}, 0
+
+
+def set_up(walls=None, carve=None, boxes=False):
+    """packing -> disks -> bounds -> walls -> engines -> bonds and dt, in this order (body ids and the
+    bonding step's contacts follow it). carve(packing) keeps a part of it (the Brazilian disc);
+    walls(scene) places the test's walls and returns them by name; boxes: it placed box bodies."""
+    pk = remove_overlaps(load_packing(PACKING))
+    if carve is not None:
+        pk = carve(pk)
+    ids = make_disks(pk)
+    scene = Scene(pk, ids, specimen_bounds(ids))
+    if walls is not None:
+        scene.walls = walls(scene)
+    O.engines = cbm_engines(DAMPING, boxes=boxes)
+    scene.n_bonds = bond_and_time_step(ids, SPECIMEN, scene.width, scene.height, pk)
+    return scene
+
+
+SIDES = {"bottom": lambda s: ((0, s.y_lo, 0), 1, 1), "top": lambda s: ((0, s.y_hi, 0), 1, -1),
+         "left": lambda s: ((s.x_lo, 0, 0), 0, 1), "right": lambda s: ((s.x_hi, 0, 0), 0, -1)}
+
+
+def walls_on(*sides):
+    """A set_up walls step: frictionless walls touching the specimen's box on these sides, in order."""
+    def place(scene):
+        return {side: wall(*SIDES[side](scene)) for side in sides}
+    return place
+
+
+def grip(ids, velocity):
+    """Hold disks rigidly and move them along y at velocity (the tension grips, the Brazilian jaws)."""
+    for i in ids:
+        state = O.bodies[i].state
+        state.blockedDOFs = "xyzXYZ"
+        state.angVel = Vector3(0, 0, 0)
+        state.vel = Vector3(0, velocity, 0)
+
+
 DT = {"min": None, "updates": 0}
 
 
@@ -224,10 +279,13 @@ def refresh_dt():
     DT["min"] = O.dt if DT["min"] is None else min(DT["min"], O.dt)
 
 
+def disk_mass(ids):
+    return sum(O.bodies[i].state.mass for i in ids)
+
+
 def ke_limit(ids):
     """Kinetic energy of every disk moving at 5% of the P-wave speed: far above any quasi-static state."""
-    mass = sum(O.bodies[i].state.mass for i in ids)
-    return 0.5 * mass * (0.05 * WAVE_SPEED) ** 2
+    return 0.5 * disk_mass(ids) * (0.05 * WAVE_SPEED) ** 2
 
 
 def positions(ids):
@@ -264,6 +322,28 @@ def sample_every(dt):
     return max(1, int(round(SAMPLE_TIME / dt)))
 
 
+def sample_loop(scene, step, measure, box=None, damage_stop=None):
+    """The loading stage of every test: step() to the next sample, then fix the contacts made since,
+    follow dt down, measure() -> (stress, strain, its columns of the row), count the broken bonds, add
+    the row, check for divergence in box (the specimen's) and stop post-peak or at the strain limit;
+    with damage_stop, also once that many bonds broke. Returns the root attributes (stop_reason)."""
+    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
+    while True:
+        step()
+        fix_new_contacts()
+        refresh_dt()
+        stress, strain, row = measure()
+        intact, bn, bs = bond_state()
+        SERIES.add(time=O.time, steps=O.iter, broken_normal=bn, broken_shear=bs,
+                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), **row)
+        check_divergence(box or scene.box)
+        why = stop(stress, strain)
+        if why is None and damage_stop is not None and bn + bs >= damage_stop:
+            why = "elastic-range-measured"
+        if why:
+            return {"stop_reason": why}
+
+
 def finish(run, series, specimen):
     """Run ``run()``; whatever happens, write the result file (status ok or failed + reason).
 
@@ -290,30 +370,27 @@ def finish(run, series, specimen):
     print("slt: %s %s%s (%d steps, %.1f s)" % (KIND, status, (": " + reason) if reason else "", steps,
                                               time.time() - T0))
     return status
-# <_cbm.py.j2 included here>
 
-# ---- biaxial compression: pressure-controlled lateral walls at CONFINING, platens at VELOCITY ----
+
+# <_cbm.py.j2 included here>
+# ---- _pressure.py.j2: pressure-controlled walls and their settling stage (shear box, biaxial) ----
 #
 # Why pressure walls, not a velocity servo: a velocity-controlled wall sees, within one servo update,
 # the stiffness of its disk-wall contacts (N_c * 2 E_c t), 50-130x the specimen's E*t*H/W that the
-# old PI gain was built on.  Updated every 15 steps, that loop was unstable (a period-2 limit cycle:
-# the axial stress jumped 0.5 <-> 12 MPa at a 6 MPa target and never settled), and where it held
-# (1 MPa) it lagged the dilation at the peak (sigma3 1.0 -> 1.6 MPa).  A wall with a mass and a
-# constant force F = sigma3 * (current length) * t pressing on it (YADE integrates it like a disk)
-# holds sigma3 exactly at rest and to within M*a while the specimen dilates, at any sigma3.
-SERIES = Series(SERIES_NAMES + ["axial_strain_bulk"])
-SPECIMEN = {"packing_key": PACKING_KEY}
-CONFINING = 1000000.0   # Pa
-WALL_STRIP = 0.5              # wall mass = mass of a strip of the specimen WALL_STRIP Rmax-diameters thick
-WALL_DT_MARGIN = 4.0          # ... but at least what keeps dt <= (its critical step) / WALL_DT_MARGIN
-RAMP_TRANSITS = 5.0           # the wall pressure ramps from 0 to CONFINING over this many wave transits
-SETTLE_TOL = 0.02             # settled: all four wall stresses within 2% of CONFINING ...
+# old PI gain was built on.  Updated every 15 steps, that loop was unstable (biaxial: a period-2 limit
+# cycle, the axial stress jumped 0.5 <-> 12 MPa at a 6 MPa target and never settled; shear box, fast
+# profile, 2 MPa: it overshot to 3.8 MPa and never settled), and where it held (biaxial, 1 MPa) it
+# lagged the dilation at the peak (sigma3 1.0 -> 1.6 MPa).  A wall with a mass and a constant force
+# (stress * current face * t) pressing on it (YADE integrates it like a disk) holds the stress exactly
+# at rest and to within M*a while the specimen dilates or contracts, at any stress.
+RAMP_TRANSITS = 5.0           # the pressure ramps from 0 to its target over this many wave transits
+SETTLE_TOL = 0.02             # settled: every reading within 2% of the target ...
 HOLD_TRANSITS = 2.0           # ... for this many transits in a row
-MAX_SETTLE_TRANSITS = 60.0    # after the ramp; beyond that the run fails with the stresses it had
+MAX_SETTLE_TRANSITS = 60.0    # after the ramp; beyond that the run fails with what it reads
 
 
 class PressureWall:
-    """A rigid wall free along its axis, pushed towards the specimen by a (permanent) force."""
+    """A rigid wall (or box) free along its axis, pushed towards the specimen by a (permanent) force."""
 
     def __init__(self, wid, axis, outward, mass):
         self.id, self.axis, self.outward = wid, axis, outward
@@ -322,6 +399,8 @@ class PressureWall:
         b.state.mass = mass
         b.state.inertia = Vector3(mass, mass, mass)   # rotations are blocked; any positive value
         b.state.blockedDOFs = "yzXYZ" if axis == 0 else "xzXYZ"
+        # O.forces.permF on a body that never had a permanent force reads past YADE's array (segfault,
+        # exit -11): give it one (zero) before anything reads it, also when the target is 0
         self.set(0.0)
 
     def set(self, force):
@@ -334,8 +413,18 @@ class PressureWall:
         """Compressive force of the disks on the wall (N): O.forces.f includes the permanent force."""
         return self.outward * (O.forces.f(self.id)[self.axis] - O.forces.permF(self.id)[self.axis])
 
+    def advance_mean(self, steps, face):
+        """Step like advance() and return the mean contact stress (Pa) over those steps on a face of
+        that length: a light wall rings on its contacts within a few steps, and one reading per update
+        would sample that ringing (shear box, 0.5 MPa smoke: worst row 5.7% -> 5.6% off)."""
+        step, f, total = O.step, O.forces.f, 0.0
+        for _ in range(steps):
+            step()
+            total += f(self.id)[self.axis]
+        return self.outward * (total / steps - O.forces.permF(self.id)[self.axis]) / (face * T)
+
     def make_platen(self, velocity):
-        """From pressure wall to a velocity-driven platen (stage 2)."""
+        """From pressure wall to a velocity-driven platen (biaxial, stage 2)."""
         self.set(0.0)
         b = O.bodies[self.id]
         b.dynamic = False
@@ -344,39 +433,70 @@ class PressureWall:
         b.state.vel = Vector3(*v)
 
 
+def pressure_mass(scene, face, across, dt_margin, strip=0.5):
+    """Mass of a pressure wall: that of a strip of the specimen `strip` Rmax-diameters thick (lighter
+    walls follow the dilation faster; biaxial, 6 MPa smoke: max |sigma3 error| before the peak 5.1%
+    with 2 diameters, 0.6% with 0.5), but at least what keeps dt <= its critical step / dt_margin,
+    the wall's contact stiffness being at most one disk of Rmin per 2 Rmin of face, each wall_kn."""
+    k_wall = face / (2.0 * MICRO["rmin"]) * wall_kn(MICRO["E_c"])
+    floor = k_wall * (dt_margin * O.dt / 2.0) ** 2
+    return max(disk_mass(scene.ids) * min(1.0, strip * 2.0 * float(np.max(scene.packing["r"])) / across),
+               floor)
+
+
+def settle(scene, target, update, what):
+    """Stage 1: ramp the pressure from 0 to target over RAMP_TRANSITS wave transits, then hold it
+    until the walls read it within SETTLE_TOL for HOLD_TRANSITS transits (skipped at target 0).
+
+    update(fraction, ctrl) presses at fraction * target, advances ctrl steps (one servo interval) and
+    returns (relative error of the reading, the reading as text); past MAX_SETTLE_TRANSITS after the
+    ramp the run fails with that text. Records settle_steps and settle_transits."""
+    ctrl = control_every(O.dt)
+    t_ramp = RAMP_TRANSITS * TRANSIT_TIME
+    hold = max(1, int(math.ceil(HOLD_TRANSITS * TRANSIT_TIME / (ctrl * O.dt))))
+    max_steps = int((RAMP_TRANSITS + MAX_SETTLE_TRANSITS) * TRANSIT_TIME / O.dt)
+    ok_updates, k = 0, 0
+    t0 = O.time
+    while target > 0:
+        err, reads = update(min(1.0, (O.time - t0) / t_ramp), ctrl)
+        k += 1
+        if k % 10 == 0:
+            fix_new_contacts()
+        check_divergence(scene.box)
+        ramped = O.time - t0 >= t_ramp
+        ok_updates = ok_updates + 1 if (ramped and err < SETTLE_TOL) else 0
+        if ok_updates >= hold:
+            break
+        if O.iter > max_steps:
+            transits = (O.time - t0) / TRANSIT_TIME
+            raise Diverged("the %s did not settle at %.3g Pa within %d steps (%.0f wave transits): %s "
+                           "(tolerance %g%%)" % (what, target, O.iter, transits, reads, 100 * SETTLE_TOL))
+    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME)
+
+# ---- biaxial compression: pressure-controlled lateral walls at CONFINING, platens at VELOCITY ----
+# Stage 1 presses all four walls (_pressure.py.j2) to CONFINING; stage 2 turns the top and bottom
+# ones into platens moved at VELOCITY, the lateral ones keep pressing CONFINING * (current height) * t.
+SERIES = Series(SERIES_NAMES + ["axial_strain_bulk"])
+CONFINING = 1000000.0   # Pa
+WALL_DT_MARGIN = 4.0          # wall mass: at least what keeps dt <= (its critical step) / WALL_DT_MARGIN
+
+
 def run():
-    pk = remove_overlaps(load_packing(PACKING))
-    x, y, r = pk["x"], pk["y"], pk["r"]
-    ids = make_disks(pk)
-    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
-    width0, height0 = x_hi - x_lo, y_hi - y_lo
-    bottom = wall((0, y_lo, 0), 1, 1)
-    top = wall((0, y_hi, 0), 1, -1)
-    left = wall((x_lo, 0, 0), 0, 1)
-    right = wall((x_hi, 0, 0), 0, -1)
-    O.engines = cbm_engines(DAMPING)
-    n_bonds = bond_and_time_step(ids, SPECIMEN, width0, height0, pk)
-    mass = sum(O.bodies[i].state.mass for i in ids)
-    strip = WALL_STRIP * 2.0 * float(np.max(r))
-
-    def wall_mass(face, across):
-        # lighter walls follow the dilation faster (measured, 6 MPa smoke: max |sigma3 error| before the
-        # peak 5.1% with 2 Rmax-diameter strips, 0.6% with 0.5); the floor bounds the wall's own
-        # frequency: contact stiffness at most one disk of Rmin per 2 Rmin of face, each 2 E_c t
-        k_wall = face / (2.0 * MICRO["rmin"]) * 2.0 * MICRO["E_c"] * THICKNESS
-        floor = k_wall * (WALL_DT_MARGIN * O.dt / 2.0) ** 2
-        return max(mass * min(1.0, strip / across), floor)
-
-    m_lat, m_ax = wall_mass(height0, width0), wall_mass(width0, height0)
+    scene = set_up(walls=walls_on("bottom", "top", "left", "right"))
+    w_id = scene.walls
+    m_lat = pressure_mass(scene, scene.height, scene.width, WALL_DT_MARGIN)
+    m_ax = pressure_mass(scene, scene.width, scene.height, WALL_DT_MARGIN)
     SPECIMEN.update(wall_mass_lateral=m_lat, wall_mass_axial=m_ax)
-    walls = {"left": PressureWall(left, 0, -1, m_lat), "right": PressureWall(right, 0, 1, m_lat),
-             "bottom": PressureWall(bottom, 1, -1, m_ax), "top": PressureWall(top, 1, 1, m_ax)}
+    walls = {"left": PressureWall(w_id["left"], 0, -1, m_lat),
+             "right": PressureWall(w_id["right"], 0, 1, m_lat),
+             "bottom": PressureWall(w_id["bottom"], 1, -1, m_ax),
+             "top": PressureWall(w_id["top"], 1, 1, m_ax)}
     lateral = (walls["left"], walls["right"])
     axial = (walls["bottom"], walls["top"])
 
     def size():
-        w = O.bodies[right].state.pos[0] - O.bodies[left].state.pos[0]
-        h = O.bodies[top].state.pos[1] - O.bodies[bottom].state.pos[1]
+        w = O.bodies[w_id["right"]].state.pos[0] - O.bodies[w_id["left"]].state.pos[0]
+        h = O.bodies[w_id["top"]].state.pos[1] - O.bodies[w_id["bottom"]].state.pos[1]
         return w, h
 
     def stresses():
@@ -384,75 +504,52 @@ def run():
         w, h = size()
         fx = 0.5 * sum(p.contact_force() for p in lateral)
         fy = 0.5 * sum(p.contact_force() for p in axial)
-        return fx / (h * THICKNESS), fy / (w * THICKNESS)
+        return fx / (h * T), fy / (w * T)
 
     def press(pairs, sigma):
         w, h = size()
         for p in pairs:
-            p.set(sigma * (h if p.axis == 0 else w) * THICKNESS)
+            p.set(sigma * (h if p.axis == 0 else w) * T)
 
-    ctrl = control_every(O.dt)
-    # stage 1: isotropic confinement, ramped, then held until all four walls read CONFINING
-    t_ramp = RAMP_TRANSITS * TRANSIT_TIME
-    hold = max(1, int(math.ceil(HOLD_TRANSITS * TRANSIT_TIME / (ctrl * O.dt))))
-    max_steps = int((RAMP_TRANSITS + MAX_SETTLE_TRANSITS) * TRANSIT_TIME / O.dt)
-    ok_updates, k = 0, 0
-    t0 = O.time
-    while CONFINING > 0:
-        sigma = CONFINING * min(1.0, (O.time - t0) / t_ramp)
-        press(lateral + axial, sigma)
+    def update(fraction, ctrl):
+        press(lateral + axial, CONFINING * fraction)
         advance(ctrl)
-        k += 1
-        if k % 10 == 0:
-            fix_new_contacts()
-        check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
-        wall_sigma = [p.contact_force() / ((size()[1] if p.axis == 0 else size()[0]) * THICKNESS)
+        wall_sigma = [p.contact_force() / ((size()[1] if p.axis == 0 else size()[0]) * T)
                       for p in lateral + axial]
-        err = max(abs(s / CONFINING - 1.0) for s in wall_sigma)
-        ramped = O.time - t0 >= t_ramp
-        ok_updates = ok_updates + 1 if (ramped and err < SETTLE_TOL) else 0
-        if ok_updates >= hold:
-            break
-        if O.iter > max_steps:
-            raise Diverged("the confinement did not settle at %.3g Pa within %d steps (%.0f wave transits): "
-                           "the walls read %s MPa (tolerance %g%%)"
-                           % (CONFINING, O.iter, (O.time - t0) / TRANSIT_TIME,
-                              "/".join("%.3g" % (s / 1e6) for s in wall_sigma), 100 * SETTLE_TOL))
-    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME)
+        return (max(abs(s / CONFINING - 1.0) for s in wall_sigma),
+                "the walls read %s MPa" % "/".join("%.3g" % (s / 1e6) for s in wall_sigma))
+
+    settle(scene, CONFINING, update, "confinement")
     sxx, syy = stresses()
     SPECIMEN.update(settled_lateral_stress=sxx, settled_axial_stress=syy)
     # stage 2: axial loading by the platens, the lateral walls keep pressing with CONFINING
     walls["top"].make_platen(-0.5 * VELOCITY)
     walls["bottom"].make_platen(0.5 * VELOCITY)
     w0, h0 = size()
-    p0 = positions(ids)
-    every = max(1, sample_every(O.dt) // ctrl)
-    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
-    n, acc = 0, []
-    while True:
-        press(lateral, CONFINING)   # the loaded face shortens: keep the stress, not the force
-        advance(ctrl)
-        n += 1
-        # sigma3 = mean over the sample interval: one disk hitting a wall after a bond break is a
-        # spike of one update (up to +10% at the peak), not a change of the confining stress
-        acc.append(stresses()[0])
-        if n % every:
-            continue
-        fix_new_contacts()
-        refresh_dt()
+    p0 = positions(scene.ids)
+    ctrl = control_every(O.dt)
+    every, acc = max(1, sample_every(O.dt) // ctrl), []
+
+    def step():
+        for _ in range(every):
+            press(lateral, CONFINING)   # the loaded face shortens: keep the stress, not the force
+            advance(ctrl)
+            # sigma3 = mean over the sample interval: one disk hitting a wall after a bond break is a
+            # spike of one update (up to +10% at the peak), not a change of the confining stress
+            acc.append(stresses()[0])
+
+    def measure():
         w, h = size()
         strain = (h0 - h) / h0
         sigma1 = stresses()[1]
-        sigma3, acc = float(np.mean(acc)), []
-        exx, eyy = bulk_strain(p0, positions(ids))
-        intact, bn, bs = bond_state()
-        SERIES.add(time=O.time, steps=O.iter, axial_strain=strain, axial_stress=sigma1,
-                   lateral_strain=-exx, lateral_stress=sigma3, broken_normal=bn, broken_shear=bs,
-                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), axial_strain_bulk=-eyy)
-        check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
-        why = stop(sigma1 - CONFINING, strain)
-        if why:
-            return {"stop_reason": why}
+        sigma3 = float(np.mean(acc))
+        acc.clear()
+        exx, eyy = bulk_strain(p0, positions(scene.ids))
+        row = dict(axial_strain=strain, axial_stress=sigma1, lateral_strain=-exx, lateral_stress=sigma3,
+                   axial_strain_bulk=-eyy)
+        return sigma1 - CONFINING, strain, row
+
+    return sample_loop(scene, step, measure)
 
 
 finish(run, SERIES, SPECIMEN)

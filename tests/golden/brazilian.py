@@ -4,14 +4,36 @@
 # Rendered by slt from yade_templates/brazilian.py.j2; rerun by hand with
 #   OMP_NUM_THREADS=1 PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py /usr/bin/python3.11 script.py
 # Self-contained: imports only yade, numpy, h5py and the standard library.
+# A test template includes this block and keeps only what is its own: its loading, what it samples
+# and its stop. Here: the set-up (set_up), the loading stage's sampling loop (sample_loop) and the
+# result file (finish); the CBM include (_cbm.py.j2) comes last.
 import json
 import math
-import os
-import sys
 import time
 
-import h5py
 import numpy as np
+
+# ---- _h5.py.j2: the one atomic HDF5 write of every slt script (slt) ----
+import os
+
+import h5py
+
+
+def write_h5(path, fill):
+    """fill(f) writes path + '.tmp', which is then renamed to path: a reader never sees a half-written
+    file, and a killed script leaves at most the .tmp, which nothing reads as a result."""
+    tmp = path + ".tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with h5py.File(tmp, "w") as f:
+        fill(f)
+    os.replace(tmp, path)
+
+
+def set_attrs(obj, values):
+    """HDF5 attributes of a file, group or dataset from a dict."""
+    for k, v in values.items():
+        obj.attrs[k] = v
+
 
 SPEC = json.loads(r'''{"kind":"brazilian","loading":{"aspect":1.0,"confining":0.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.0032,"grip":0.000668,"height":0.01,"locked_stress":100000.0,"sample_time":6.294664407257944e-06,"strain_limit":0.019200000000000002,"strain_rate":5.083670538989022,"strength_est":5992509.363295881,"transit_time":6.294664407257944e-06,"transits_to_peak":100.0,"velocity":0.05083670538989022,"wave_speed":1588.6470434340692,"width":0.01},"seed":1}''')
 OUTPUT = "/slt-out/runs/fedcba9876543210/result.h5"
@@ -21,7 +43,6 @@ RUN_KEY = "fedcba9876543210"
 TEMPLATE_HASH = "golden"
 KIND = "brazilian"
 SEED = 1
-THICKNESS = 1.0          # m (2D model of unit thickness)
 DAMPING = 0.7              # Cundall local damping (PFC's usual 0.7)
 DT_SAFETY = 0.7          # dt = DT_SAFETY * critical dt from the real contact stiffnesses
 POST_PEAK = 0.7          # stop once the stress fell to this fraction of its peak
@@ -29,7 +50,6 @@ STRAIN_RATE = 5.083670538989022      # 1/s, from the quasi-static criterion (slt
 VELOCITY = 0.05083670538989022            # m/s, platen speed = STRAIN_RATE * loaded length
 EPS_PEAK_EST = 0.0032    # rough peak strain, only for sampling and limits
 E_EST = 5617977528.089889                  # Pa, rough Young's modulus (table 9's K_E), for servo gains
-STIFFNESS_EST = 5617977528.089889 * THICKNESS  # N/m, a square specimen's stiffness seen by one platen
 STRENGTH_EST = 5992509.363295881    # rough peak stress (Pa), only for the stop rule's noise floor
 STRAIN_LIMIT = 0.019200000000000002    # stop here whatever happens
 SAMPLE_TIME = 6.294664407257944e-06      # s of simulated time between rows of /series
@@ -74,30 +94,19 @@ def yade_version():
 
 
 def write_result(status, reason, series, specimen, steps, dt, extra=None):
-    """Write OUTPUT.tmp and rename it: a reader never sees a half-written file."""
-    tmp = OUTPUT + ".tmp"
-    os.makedirs(os.path.dirname(os.path.abspath(OUTPUT)), exist_ok=True)
-    with h5py.File(tmp, "w") as f:
-        f.attrs["status"] = status
-        f.attrs["reason"] = reason
-        f.attrs["kind"] = KIND
-        f.attrs["spec"] = json.dumps(SPEC, sort_keys=True, separators=(",", ":"))
-        f.attrs["run_key"] = RUN_KEY
-        f.attrs["seed"] = SEED
-        f.attrs["yade_version"] = yade_version()
-        f.attrs["template_hash"] = TEMPLATE_HASH
-        f.attrs["steps"] = int(steps)
-        f.attrs["dt"] = float(dt)
-        f.attrs["wall_time"] = time.time() - T0
-        for k, v in (extra or {}).items():
-            f.attrs[k] = v
+    """The run's HDF5 file, written atomically (write_h5)."""
+    def fill(f):
+        set_attrs(f, dict(status=status, reason=reason, kind=KIND,
+                          spec=json.dumps(SPEC, sort_keys=True, separators=(",", ":")), run_key=RUN_KEY,
+                          seed=SEED, yade_version=yade_version(), template_hash=TEMPLATE_HASH,
+                          steps=int(steps), dt=float(dt), wall_time=time.time() - T0))
+        set_attrs(f, extra or {})
         g = f.create_group("series")
         for n in series.names:
             g.create_dataset(n, data=np.asarray(series.rows[n], dtype="f8"))
-        s = f.create_group("specimen")
-        for k, v in specimen.items():
-            s.attrs[k] = v
-    os.replace(tmp, OUTPUT)
+        set_attrs(f.create_group("specimen"), specimen)
+
+    write_h5(OUTPUT, fill)
 
 
 class PeakStop:
@@ -114,6 +123,7 @@ class PeakStop:
         self.peak = 0.0
 
     def __call__(self, stress, strain):
+        """'post-peak', 'strain-limit' or None; Diverged on a non-finite reading."""
         if not (math.isfinite(stress) and math.isfinite(strain)):
             raise Diverged("stress or strain is not finite (%r, %r)" % (stress, strain))
         self.peak = max(self.peak, stress)
@@ -124,7 +134,7 @@ class PeakStop:
         return None
 
 
-def check_divergence(ids, box):
+def check_divergence(box):
     """Raise Diverged with the CBM include's reason (NaN, disks gone, runaway kinetic energy)."""
     why = divergence_reason(*box, ke_limit=KE_LIMIT)
     if why:
@@ -134,8 +144,7 @@ def check_divergence(ids, box):
 MICRO = SPEC["micro"]
 BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
 LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
-
-
+SPECIMEN = {"packing_key": PACKING_KEY}   # /specimen attributes, filled as the run goes
 RELAX = {"gap": 0.0}
 
 
@@ -211,6 +220,52 @@ def bond_and_time_step(ids, specimen, width, height, packing):
     return n_bonds
 
 
+class Scene:
+    """A bonded specimen ready to load: its packing, disk ids, outer box, walls and bond count."""
+
+    def __init__(self, packing, ids, box):
+        self.packing, self.ids, self.box = packing, ids, box
+        self.x_lo, self.x_hi, self.y_lo, self.y_hi = box
+        self.width, self.height = box[1] - box[0], box[3] - box[2]
+        self.walls, self.n_bonds = {}, 0
+
+
+def set_up(walls=None, carve=None, boxes=False):
+    """packing -> disks -> bounds -> walls -> engines -> bonds and dt, in this order (body ids and the
+    bonding step's contacts follow it). carve(packing) keeps a part of it (the Brazilian disc);
+    walls(scene) places the test's walls and returns them by name; boxes: it placed box bodies."""
+    pk = remove_overlaps(load_packing(PACKING))
+    if carve is not None:
+        pk = carve(pk)
+    ids = make_disks(pk)
+    scene = Scene(pk, ids, specimen_bounds(ids))
+    if walls is not None:
+        scene.walls = walls(scene)
+    O.engines = cbm_engines(DAMPING, boxes=boxes)
+    scene.n_bonds = bond_and_time_step(ids, SPECIMEN, scene.width, scene.height, pk)
+    return scene
+
+
+SIDES = {"bottom": lambda s: ((0, s.y_lo, 0), 1, 1), "top": lambda s: ((0, s.y_hi, 0), 1, -1),
+         "left": lambda s: ((s.x_lo, 0, 0), 0, 1), "right": lambda s: ((s.x_hi, 0, 0), 0, -1)}
+
+
+def walls_on(*sides):
+    """A set_up walls step: frictionless walls touching the specimen's box on these sides, in order."""
+    def place(scene):
+        return {side: wall(*SIDES[side](scene)) for side in sides}
+    return place
+
+
+def grip(ids, velocity):
+    """Hold disks rigidly and move them along y at velocity (the tension grips, the Brazilian jaws)."""
+    for i in ids:
+        state = O.bodies[i].state
+        state.blockedDOFs = "xyzXYZ"
+        state.angVel = Vector3(0, 0, 0)
+        state.vel = Vector3(0, velocity, 0)
+
+
 DT = {"min": None, "updates": 0}
 
 
@@ -224,10 +279,13 @@ def refresh_dt():
     DT["min"] = O.dt if DT["min"] is None else min(DT["min"], O.dt)
 
 
+def disk_mass(ids):
+    return sum(O.bodies[i].state.mass for i in ids)
+
+
 def ke_limit(ids):
     """Kinetic energy of every disk moving at 5% of the P-wave speed: far above any quasi-static state."""
-    mass = sum(O.bodies[i].state.mass for i in ids)
-    return 0.5 * mass * (0.05 * WAVE_SPEED) ** 2
+    return 0.5 * disk_mass(ids) * (0.05 * WAVE_SPEED) ** 2
 
 
 def positions(ids):
@@ -264,6 +322,28 @@ def sample_every(dt):
     return max(1, int(round(SAMPLE_TIME / dt)))
 
 
+def sample_loop(scene, step, measure, box=None, damage_stop=None):
+    """The loading stage of every test: step() to the next sample, then fix the contacts made since,
+    follow dt down, measure() -> (stress, strain, its columns of the row), count the broken bonds, add
+    the row, check for divergence in box (the specimen's) and stop post-peak or at the strain limit;
+    with damage_stop, also once that many bonds broke. Returns the root attributes (stop_reason)."""
+    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
+    while True:
+        step()
+        fix_new_contacts()
+        refresh_dt()
+        stress, strain, row = measure()
+        intact, bn, bs = bond_state()
+        SERIES.add(time=O.time, steps=O.iter, broken_normal=bn, broken_shear=bs,
+                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), **row)
+        check_divergence(box or scene.box)
+        why = stop(stress, strain)
+        if why is None and damage_stop is not None and bn + bs >= damage_stop:
+            why = "elastic-range-measured"
+        if why:
+            return {"stop_reason": why}
+
+
 def finish(run, series, specimen):
     """Run ``run()``; whatever happens, write the result file (status ok or failed + reason).
 
@@ -290,11 +370,12 @@ def finish(run, series, specimen):
     print("slt: %s %s%s (%d steps, %.1f s)" % (KIND, status, (": " + reason) if reason else "", steps,
                                               time.time() - T0))
     return status
+
+
 # <_cbm.py.j2 included here>
 
 # ---- Brazilian disc: a disc of diameter D carved from a square packing, loaded by two jaws ----
 SERIES = Series(SERIES_NAMES + ["force"])
-SPECIMEN = {"packing_key": PACKING_KEY}
 DIAMETER = 0.01   # m
 # Loading jaws, not flat platens: a flat platen touches a disc of disks at one disk near each pole, the
 # two are rarely opposite, and the disc rotated away under load instead of splitting (seen with walls:
@@ -305,56 +386,51 @@ JAW_ANGLE = math.radians(12.0)
 MIN_JAW_DISKS = 3
 
 
-def run():
-    pk = remove_overlaps(load_packing(PACKING))
+def carve_disc(pk):
+    """The disks of the square packing that lie wholly inside the centred disc of DIAMETER."""
     cx, cy = 0.5 * pk["width"], 0.5 * pk["height"]
     inside = np.hypot(pk["x"] - cx, pk["y"] - cy) + pk["r"] <= 0.5 * DIAMETER
-    disc = dict(pk, x=pk["x"][inside], y=pk["y"][inside], r=pk["r"][inside])
-    x, y, r = disc["x"], disc["y"], disc["r"]
-    ids = make_disks(disc)
-    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
-    O.engines = cbm_engines(DAMPING)
-    n_bonds = bond_and_time_step(ids, SPECIMEN, x_hi - x_lo, y_hi - y_lo, disc)
+    return dict(pk, x=pk["x"][inside], y=pk["y"][inside], r=pk["r"][inside])
+
+
+def jaws(scene):
+    """(top, bottom, angle): the outer disks within angle of each pole, the angle widened from
+    JAW_ANGLE by 2 deg at a time until each jaw holds MIN_JAW_DISKS (or it passed 30 deg)."""
+    x, y, r = scene.packing["x"], scene.packing["y"], scene.packing["r"]
+    cx, cy = 0.5 * scene.packing["width"], 0.5 * scene.packing["height"]
     outer = np.hypot(x - cx, y - cy) + r >= 0.5 * DIAMETER - 2.0 * float(np.max(r))
     polar = np.abs(np.arctan2(x - cx, np.abs(y - cy)))  # angle from the vertical axis
     angle = JAW_ANGLE
     while True:
-        top = [i for i, k in zip(ids, range(len(ids))) if outer[k] and y[k] > cy and polar[k] <= angle]
-        bottom = [i for i, k in zip(ids, range(len(ids))) if outer[k] and y[k] < cy and polar[k] <= angle]
+        top = [i for k, i in enumerate(scene.ids) if outer[k] and y[k] > cy and polar[k] <= angle]
+        bottom = [i for k, i in enumerate(scene.ids) if outer[k] and y[k] < cy and polar[k] <= angle]
         if min(len(top), len(bottom)) >= MIN_JAW_DISKS or angle > math.radians(30):
-            break
+            return top, bottom, angle
         angle += math.radians(2.0)
-    for i in top + bottom:
-        O.bodies[i].state.blockedDOFs = "xyzXYZ"
-        O.bodies[i].state.angVel = Vector3(0, 0, 0)
-    for i in top:
-        O.bodies[i].state.vel = Vector3(0, -0.5 * VELOCITY, 0)
-    for i in bottom:
-        O.bodies[i].state.vel = Vector3(0, 0.5 * VELOCITY, 0)
+
+
+def run():
+    scene = set_up(carve=carve_disc)
+    top, bottom, angle = jaws(scene)
+    grip(top, -0.5 * VELOCITY)
+    grip(bottom, 0.5 * VELOCITY)
     SPECIMEN.update(diameter=DIAMETER, jaw_angle=math.degrees(angle), n_jaw_disks=len(top) + len(bottom))
-    free = sorted(set(ids) - set(top) - set(bottom))
+    free = sorted(set(scene.ids) - set(top) - set(bottom))
     y_top0, y_bot0 = O.bodies[top[0]].state.pos[1], O.bodies[bottom[0]].state.pos[1]
     p0 = positions(free)
     every = sample_every(O.dt)
-    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
-    while True:
-        advance(every)
-        fix_new_contacts()
-        refresh_dt()
+
+    def measure():
         closing = (y_top0 - O.bodies[top[0]].state.pos[1]) + (O.bodies[bottom[0]].state.pos[1] - y_bot0)
         strain = closing / DIAMETER
         # the disc pushes the top jaw up and the bottom jaw down
         force = 0.5 * (sum(O.forces.f(i)[1] for i in top) - sum(O.forces.f(i)[1] for i in bottom))
-        stress = 2.0 * force / (math.pi * DIAMETER * THICKNESS)      # sigma_t = 2F / (pi D t)
+        stress = 2.0 * force / (math.pi * DIAMETER * T)      # sigma_t = 2F / (pi D t)
         exx, eyy = bulk_strain(p0, positions(free))
-        intact, bn, bs = bond_state()
-        SERIES.add(time=O.time, steps=O.iter, axial_strain=strain, axial_stress=stress,
-                   lateral_strain=exx, lateral_stress=0.0, broken_normal=bn, broken_shear=bs,
-                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), force=force)
-        check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
-        why = stop(stress, strain)
-        if why:
-            return {"stop_reason": why}
+        return stress, strain, dict(axial_strain=strain, axial_stress=stress, lateral_strain=exx,
+                                    lateral_stress=0.0, force=force)
+
+    return sample_loop(scene, lambda: advance(every), measure)
 
 
 finish(run, SERIES, SPECIMEN)

@@ -4,14 +4,36 @@
 # Rendered by slt from yade_templates/shear.py.j2; rerun by hand with
 #   OMP_NUM_THREADS=1 PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py /usr/bin/python3.11 script.py
 # Self-contained: imports only yade, numpy, h5py and the standard library.
+# A test template includes this block and keeps only what is its own: its loading, what it samples
+# and its stop. Here: the set-up (set_up), the loading stage's sampling loop (sample_loop) and the
+# result file (finish); the CBM include (_cbm.py.j2) comes last.
 import json
 import math
-import os
-import sys
 import time
 
-import h5py
 import numpy as np
+
+# ---- _h5.py.j2: the one atomic HDF5 write of every slt script (slt) ----
+import os
+
+import h5py
+
+
+def write_h5(path, fill):
+    """fill(f) writes path + '.tmp', which is then renamed to path: a reader never sees a half-written
+    file, and a killed script leaves at most the .tmp, which nothing reads as a result."""
+    tmp = path + ".tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with h5py.File(tmp, "w") as f:
+        fill(f)
+    os.replace(tmp, path)
+
+
+def set_attrs(obj, values):
+    """HDF5 attributes of a file, group or dataset from a dict."""
+    for k, v in values.items():
+        obj.attrs[k] = v
+
 
 SPEC = json.loads(r'''{"kind":"shear","loading":{"aspect":1.0,"confining":0.0,"elastic_only":0.0,"normal_stress":5000000.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.005072999999999999,"grip":0.000668,"height":0.01,"locked_stress":100000.0,"sample_time":6.294664407257944e-06,"strain_limit":0.030437999999999996,"strain_rate":8.059206451341032,"strength_est":11400000.0,"transit_time":6.294664407257944e-06,"transits_to_peak":100.0,"velocity":0.08059206451341032,"wave_speed":1588.6470434340692,"width":0.01},"seed":1}''')
 OUTPUT = "/slt-out/runs/fedcba9876543210/result.h5"
@@ -21,7 +43,6 @@ RUN_KEY = "fedcba9876543210"
 TEMPLATE_HASH = "golden"
 KIND = "shear"
 SEED = 1
-THICKNESS = 1.0          # m (2D model of unit thickness)
 DAMPING = 0.7              # Cundall local damping (PFC's usual 0.7)
 DT_SAFETY = 0.7          # dt = DT_SAFETY * critical dt from the real contact stiffnesses
 POST_PEAK = 0.7          # stop once the stress fell to this fraction of its peak
@@ -29,7 +50,6 @@ STRAIN_RATE = 8.059206451341032      # 1/s, from the quasi-static criterion (slt
 VELOCITY = 0.08059206451341032            # m/s, platen speed = STRAIN_RATE * loaded length
 EPS_PEAK_EST = 0.005072999999999999    # rough peak strain, only for sampling and limits
 E_EST = 5617977528.089889                  # Pa, rough Young's modulus (table 9's K_E), for servo gains
-STIFFNESS_EST = 5617977528.089889 * THICKNESS  # N/m, a square specimen's stiffness seen by one platen
 STRENGTH_EST = 11400000.0    # rough peak stress (Pa), only for the stop rule's noise floor
 STRAIN_LIMIT = 0.030437999999999996    # stop here whatever happens
 SAMPLE_TIME = 6.294664407257944e-06      # s of simulated time between rows of /series
@@ -74,30 +94,19 @@ def yade_version():
 
 
 def write_result(status, reason, series, specimen, steps, dt, extra=None):
-    """Write OUTPUT.tmp and rename it: a reader never sees a half-written file."""
-    tmp = OUTPUT + ".tmp"
-    os.makedirs(os.path.dirname(os.path.abspath(OUTPUT)), exist_ok=True)
-    with h5py.File(tmp, "w") as f:
-        f.attrs["status"] = status
-        f.attrs["reason"] = reason
-        f.attrs["kind"] = KIND
-        f.attrs["spec"] = json.dumps(SPEC, sort_keys=True, separators=(",", ":"))
-        f.attrs["run_key"] = RUN_KEY
-        f.attrs["seed"] = SEED
-        f.attrs["yade_version"] = yade_version()
-        f.attrs["template_hash"] = TEMPLATE_HASH
-        f.attrs["steps"] = int(steps)
-        f.attrs["dt"] = float(dt)
-        f.attrs["wall_time"] = time.time() - T0
-        for k, v in (extra or {}).items():
-            f.attrs[k] = v
+    """The run's HDF5 file, written atomically (write_h5)."""
+    def fill(f):
+        set_attrs(f, dict(status=status, reason=reason, kind=KIND,
+                          spec=json.dumps(SPEC, sort_keys=True, separators=(",", ":")), run_key=RUN_KEY,
+                          seed=SEED, yade_version=yade_version(), template_hash=TEMPLATE_HASH,
+                          steps=int(steps), dt=float(dt), wall_time=time.time() - T0))
+        set_attrs(f, extra or {})
         g = f.create_group("series")
         for n in series.names:
             g.create_dataset(n, data=np.asarray(series.rows[n], dtype="f8"))
-        s = f.create_group("specimen")
-        for k, v in specimen.items():
-            s.attrs[k] = v
-    os.replace(tmp, OUTPUT)
+        set_attrs(f.create_group("specimen"), specimen)
+
+    write_h5(OUTPUT, fill)
 
 
 class PeakStop:
@@ -114,6 +123,7 @@ class PeakStop:
         self.peak = 0.0
 
     def __call__(self, stress, strain):
+        """'post-peak', 'strain-limit' or None; Diverged on a non-finite reading."""
         if not (math.isfinite(stress) and math.isfinite(strain)):
             raise Diverged("stress or strain is not finite (%r, %r)" % (stress, strain))
         self.peak = max(self.peak, stress)
@@ -124,7 +134,7 @@ class PeakStop:
         return None
 
 
-def check_divergence(ids, box):
+def check_divergence(box):
     """Raise Diverged with the CBM include's reason (NaN, disks gone, runaway kinetic energy)."""
     why = divergence_reason(*box, ke_limit=KE_LIMIT)
     if why:
@@ -134,8 +144,7 @@ def check_divergence(ids, box):
 MICRO = SPEC["micro"]
 BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
 LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
-
-
+SPECIMEN = {"packing_key": PACKING_KEY}   # /specimen attributes, filled as the run goes
 RELAX = {"gap": 0.0}
 
 
@@ -211,6 +220,52 @@ def bond_and_time_step(ids, specimen, width, height, packing):
     return n_bonds
 
 
+class Scene:
+    """A bonded specimen ready to load: its packing, disk ids, outer box, walls and bond count."""
+
+    def __init__(self, packing, ids, box):
+        self.packing, self.ids, self.box = packing, ids, box
+        self.x_lo, self.x_hi, self.y_lo, self.y_hi = box
+        self.width, self.height = box[1] - box[0], box[3] - box[2]
+        self.walls, self.n_bonds = {}, 0
+
+
+def set_up(walls=None, carve=None, boxes=False):
+    """packing -> disks -> bounds -> walls -> engines -> bonds and dt, in this order (body ids and the
+    bonding step's contacts follow it). carve(packing) keeps a part of it (the Brazilian disc);
+    walls(scene) places the test's walls and returns them by name; boxes: it placed box bodies."""
+    pk = remove_overlaps(load_packing(PACKING))
+    if carve is not None:
+        pk = carve(pk)
+    ids = make_disks(pk)
+    scene = Scene(pk, ids, specimen_bounds(ids))
+    if walls is not None:
+        scene.walls = walls(scene)
+    O.engines = cbm_engines(DAMPING, boxes=boxes)
+    scene.n_bonds = bond_and_time_step(ids, SPECIMEN, scene.width, scene.height, pk)
+    return scene
+
+
+SIDES = {"bottom": lambda s: ((0, s.y_lo, 0), 1, 1), "top": lambda s: ((0, s.y_hi, 0), 1, -1),
+         "left": lambda s: ((s.x_lo, 0, 0), 0, 1), "right": lambda s: ((s.x_hi, 0, 0), 0, -1)}
+
+
+def walls_on(*sides):
+    """A set_up walls step: frictionless walls touching the specimen's box on these sides, in order."""
+    def place(scene):
+        return {side: wall(*SIDES[side](scene)) for side in sides}
+    return place
+
+
+def grip(ids, velocity):
+    """Hold disks rigidly and move them along y at velocity (the tension grips, the Brazilian jaws)."""
+    for i in ids:
+        state = O.bodies[i].state
+        state.blockedDOFs = "xyzXYZ"
+        state.angVel = Vector3(0, 0, 0)
+        state.vel = Vector3(0, velocity, 0)
+
+
 DT = {"min": None, "updates": 0}
 
 
@@ -224,10 +279,13 @@ def refresh_dt():
     DT["min"] = O.dt if DT["min"] is None else min(DT["min"], O.dt)
 
 
+def disk_mass(ids):
+    return sum(O.bodies[i].state.mass for i in ids)
+
+
 def ke_limit(ids):
     """Kinetic energy of every disk moving at 5% of the P-wave speed: far above any quasi-static state."""
-    mass = sum(O.bodies[i].state.mass for i in ids)
-    return 0.5 * mass * (0.05 * WAVE_SPEED) ** 2
+    return 0.5 * disk_mass(ids) * (0.05 * WAVE_SPEED) ** 2
 
 
 def positions(ids):
@@ -264,6 +322,28 @@ def sample_every(dt):
     return max(1, int(round(SAMPLE_TIME / dt)))
 
 
+def sample_loop(scene, step, measure, box=None, damage_stop=None):
+    """The loading stage of every test: step() to the next sample, then fix the contacts made since,
+    follow dt down, measure() -> (stress, strain, its columns of the row), count the broken bonds, add
+    the row, check for divergence in box (the specimen's) and stop post-peak or at the strain limit;
+    with damage_stop, also once that many bonds broke. Returns the root attributes (stop_reason)."""
+    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
+    while True:
+        step()
+        fix_new_contacts()
+        refresh_dt()
+        stress, strain, row = measure()
+        intact, bn, bs = bond_state()
+        SERIES.add(time=O.time, steps=O.iter, broken_normal=bn, broken_shear=bs,
+                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), **row)
+        check_divergence(box or scene.box)
+        why = stop(stress, strain)
+        if why is None and damage_stop is not None and bn + bs >= damage_stop:
+            why = "elastic-range-measured"
+        if why:
+            return {"stop_reason": why}
+
+
 def finish(run, series, specimen):
     """Run ``run()``; whatever happens, write the result file (status ok or failed + reason).
 
@@ -290,157 +370,192 @@ def finish(run, series, specimen):
     print("slt: %s %s%s (%d steps, %.1f s)" % (KIND, status, (": " + reason) if reason else "", steps,
                                               time.time() - T0))
     return status
+
+
 # <_cbm.py.j2 included here>
-from yade.wrapper import Bo1_Box_Aabb, Ig2_Box_Sphere_ScGeom
-
-# ---- direct shear box: lower half fixed, upper half moved at VELOCITY, pressure-controlled top platen ----
+# ---- _pressure.py.j2: pressure-controlled walls and their settling stage (shear box, biaxial) ----
 #
-# Why a pressure platen, not a velocity servo: a velocity-controlled platen sees, within one servo
-# update, the stiffness of its disk-platen contacts (N_c * 2 E_c t), tens of times the specimen's E*t
-# that the PI gain was built on.  At the fast profile (2300 disks, 2 MPa) that loop overshot to 3.8 MPa
-# and never settled (failed after ~260 s).  A platen with a mass, free along y and pressed by the
-# constant force NORMAL_STRESS * width * t (YADE integrates it like a disk), holds sigma_n exactly at
-# rest and to within M*a while the specimen dilates or contracts in shear, at any sigma_n.
-SERIES = Series(SERIES_NAMES + ["shear_displacement", "shear_stress", "normal_stress"])
-SPECIMEN = {"packing_key": PACKING_KEY}
-NORMAL_STRESS = 5000000.0   # Pa, pressed by the top platen
-PLATEN_STRIP = 0.5             # platen mass = mass of a strip of the specimen PLATEN_STRIP Rmax-diameters thick
-PLATEN_DT_MARGIN = 2.0         # ... but at least what keeps dt <= (its critical step) / PLATEN_DT_MARGIN
-                               # (biaxial's walls use 4; 2 let the 0.5 MPa smoke platen go from the
-                               # floor 0.011 kg to the strip's 0.007 kg: worst row 5.6% -> 4.1% off)
-RAMP_TRANSITS = 5.0            # the platen force ramps from 0 to its target over this many wave transits
-SETTLE_TOL = 0.02              # settled: the platen reads NORMAL_STRESS within 2% ...
-HOLD_TRANSITS = 2.0            # ... for this many transits in a row
-MAX_SETTLE_TRANSITS = 60.0     # after the ramp; beyond that the run fails with the stress it had
+# Why pressure walls, not a velocity servo: a velocity-controlled wall sees, within one servo update,
+# the stiffness of its disk-wall contacts (N_c * 2 E_c t), 50-130x the specimen's E*t*H/W that the
+# old PI gain was built on.  Updated every 15 steps, that loop was unstable (biaxial: a period-2 limit
+# cycle, the axial stress jumped 0.5 <-> 12 MPa at a 6 MPa target and never settled; shear box, fast
+# profile, 2 MPa: it overshot to 3.8 MPa and never settled), and where it held (biaxial, 1 MPa) it
+# lagged the dilation at the peak (sigma3 1.0 -> 1.6 MPa).  A wall with a mass and a constant force
+# (stress * current face * t) pressing on it (YADE integrates it like a disk) holds the stress exactly
+# at rest and to within M*a while the specimen dilates or contracts, at any stress.
+RAMP_TRANSITS = 5.0           # the pressure ramps from 0 to its target over this many wave transits
+SETTLE_TOL = 0.02             # settled: every reading within 2% of the target ...
+HOLD_TRANSITS = 2.0           # ... for this many transits in a row
+MAX_SETTLE_TRANSITS = 60.0    # after the ramp; beyond that the run fails with what it reads
 
 
-def box(center, half):
-    mat = FrictMat(young=WALL_E_FACTOR * MICRO["E_c"], poisson=1.0 / MICRO["kk"], frictionAngle=0.0,
-                   density=0.0)
-    bid = O.bodies.append(utils.box(center, half, fixed=True, material=mat))
-    CBM["walls"].add(bid)
-    return bid
+class PressureWall:
+    """A rigid wall (or box) free along its axis, pushed towards the specimen by a (permanent) force."""
 
+    def __init__(self, wid, axis, outward, mass):
+        self.id, self.axis, self.outward = wid, axis, outward
+        b = O.bodies[wid]
+        b.dynamic = True
+        b.state.mass = mass
+        b.state.inertia = Vector3(mass, mass, mass)   # rotations are blocked; any positive value
+        b.state.blockedDOFs = "yzXYZ" if axis == 0 else "xzXYZ"
+        # O.forces.permF on a body that never had a permanent force reads past YADE's array (segfault,
+        # exit -11): give it one (zero) before anything reads it, also when the target is 0
+        self.set(0.0)
 
-def run():
-    pk = remove_overlaps(load_packing(PACKING))
-    x, y, r = pk["x"], pk["y"], pk["r"]
-    ids = make_disks(pk)
-    x_lo, x_hi, y_lo, y_hi = specimen_bounds(ids)
-    width, height0 = x_hi - x_lo, y_hi - y_lo
-    rmax = float(np.max(r))
-    b = 2.0 * rmax                      # half-thickness of the box plates
-    gap = float(np.min(r))              # opening between the halves (< one disk diameter)
-    y_mid = 0.5 * (y_lo + y_hi)
-    zh = 10 * rmax                      # plates are deep in z (the disks sit at z = 0)
-    # lower half: bottom and two side plates, fixed
-    lower = [box((0.5 * (x_lo + x_hi), y_lo - b, 0), (0.5 * width + 2 * b, b, zh)),
-             box((x_lo - b, 0.5 * (y_lo + y_mid - 0.5 * gap), 0), (b, 0.5 * (y_mid - 0.5 * gap - y_lo) + b, zh)),
-             box((x_hi + b, 0.5 * (y_lo + y_mid - 0.5 * gap), 0), (b, 0.5 * (y_mid - 0.5 * gap - y_lo) + b, zh))]
-    # upper half: two side plates (reaching above the specimen) and the top platen between them
-    up_lo, up_hi = y_mid + 0.5 * gap, y_hi + 4 * b
-    upper = [box((x_lo - b, 0.5 * (up_lo + up_hi), 0), (b, 0.5 * (up_hi - up_lo), zh)),
-             box((x_hi + b, 0.5 * (up_lo + up_hi), 0), (b, 0.5 * (up_hi - up_lo), zh))]
-    top = box((0.5 * (x_lo + x_hi), y_hi + b, 0), (0.5 * width - 1e-3 * rmax, b, zh))
-    O.engines = cbm_engines(DAMPING)
-    O.engines[1].boundDispatcher.functors = O.engines[1].boundDispatcher.functors + [Bo1_Box_Aabb()]
-    O.engines[2].geomDispatcher.functors = O.engines[2].geomDispatcher.functors + [Ig2_Box_Sphere_ScGeom()]
-    n_bonds = bond_and_time_step(ids, SPECIMEN, width, height0, pk)
-    SPECIMEN.update(gap=gap)
-    area = width * THICKNESS
-    mass = sum(O.bodies[i].state.mass for i in ids)
-    # lighter platens follow the dilation faster; the floor bounds the platen's own frequency: contact
-    # stiffness at most one disk of Rmin per 2 Rmin of face, each 2 E_c t (as biaxial.py.j2's walls)
-    k_platen = width / (2.0 * MICRO["rmin"]) * 2.0 * MICRO["E_c"] * THICKNESS
-    m_top = max(mass * min(1.0, PLATEN_STRIP * 2.0 * rmax / height0),
-                k_platen * (PLATEN_DT_MARGIN * O.dt / 2.0) ** 2)
-    p = O.bodies[top]
-    p.dynamic = True
-    p.state.mass = m_top
-    p.state.inertia = Vector3(m_top, m_top, m_top)   # rotations are blocked; any positive value
-    p.state.blockedDOFs = "xzXYZ"                    # free along y; x follows the prescribed velocity
-    SPECIMEN.update(platen_mass=m_top)
-    # O.forces.permF on a body that never had a permanent force reads past YADE's array (segfault,
-    # exit -11): give the platen one (zero) before anything reads it, also when NORMAL_STRESS = 0
-    O.forces.setPermF(top, Vector3(0, 0, 0))
+    def set(self, force):
+        """Press with force (N, >= 0) towards the specimen."""
+        f = [0.0, 0.0, 0.0]
+        f[self.axis] = -self.outward * force
+        O.forces.setPermF(self.id, Vector3(*f))
 
-    def press(force):
-        O.forces.setPermF(top, Vector3(0, -force, 0))
+    def contact_force(self):
+        """Compressive force of the disks on the wall (N): O.forces.f includes the permanent force."""
+        return self.outward * (O.forces.f(self.id)[self.axis] - O.forces.permF(self.id)[self.axis])
 
-    def normal_force():
-        """Compressive force of the disks on the platen (N): O.forces.f includes the permanent force."""
-        return O.forces.f(top)[1] - O.forces.permF(top)[1]
-
-    def advance_mean(steps):
-        """Step like advance() and return the platen's mean normal stress over those steps: the
-        platen rings on its contacts within a few steps, and one reading per update would sample that
-        ringing (measured effect small: 0.5 MPa smoke, worst row 5.7% -> 5.6% off)."""
+    def advance_mean(self, steps, face):
+        """Step like advance() and return the mean contact stress (Pa) over those steps on a face of
+        that length: a light wall rings on its contacts within a few steps, and one reading per update
+        would sample that ringing (shear box, 0.5 MPa smoke: worst row 5.7% -> 5.6% off)."""
         step, f, total = O.step, O.forces.f, 0.0
         for _ in range(steps):
             step()
-            total += f(top)[1]
-        return (total / steps - O.forces.permF(top)[1]) / area
+            total += f(self.id)[self.axis]
+        return self.outward * (total / steps - O.forces.permF(self.id)[self.axis]) / (face * T)
 
-    y_top0 = O.bodies[top].state.pos[1]
-    x_up0 = O.bodies[upper[0]].state.pos[0]
+    def make_platen(self, velocity):
+        """From pressure wall to a velocity-driven platen (biaxial, stage 2)."""
+        self.set(0.0)
+        b = O.bodies[self.id]
+        b.dynamic = False
+        v = [0.0, 0.0, 0.0]
+        v[self.axis] = velocity
+        b.state.vel = Vector3(*v)
+
+
+def pressure_mass(scene, face, across, dt_margin, strip=0.5):
+    """Mass of a pressure wall: that of a strip of the specimen `strip` Rmax-diameters thick (lighter
+    walls follow the dilation faster; biaxial, 6 MPa smoke: max |sigma3 error| before the peak 5.1%
+    with 2 diameters, 0.6% with 0.5), but at least what keeps dt <= its critical step / dt_margin,
+    the wall's contact stiffness being at most one disk of Rmin per 2 Rmin of face, each wall_kn."""
+    k_wall = face / (2.0 * MICRO["rmin"]) * wall_kn(MICRO["E_c"])
+    floor = k_wall * (dt_margin * O.dt / 2.0) ** 2
+    return max(disk_mass(scene.ids) * min(1.0, strip * 2.0 * float(np.max(scene.packing["r"])) / across),
+               floor)
+
+
+def settle(scene, target, update, what):
+    """Stage 1: ramp the pressure from 0 to target over RAMP_TRANSITS wave transits, then hold it
+    until the walls read it within SETTLE_TOL for HOLD_TRANSITS transits (skipped at target 0).
+
+    update(fraction, ctrl) presses at fraction * target, advances ctrl steps (one servo interval) and
+    returns (relative error of the reading, the reading as text); past MAX_SETTLE_TRANSITS after the
+    ramp the run fails with that text. Records settle_steps and settle_transits."""
     ctrl = control_every(O.dt)
-    every = max(1, sample_every(O.dt) // ctrl)
-    stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
-
-    # stage 1: ramp the platen force to NORMAL_STRESS * area, then hold until the platen reads it
     t_ramp = RAMP_TRANSITS * TRANSIT_TIME
     hold = max(1, int(math.ceil(HOLD_TRANSITS * TRANSIT_TIME / (ctrl * O.dt))))
     max_steps = int((RAMP_TRANSITS + MAX_SETTLE_TRANSITS) * TRANSIT_TIME / O.dt)
     ok_updates, k = 0, 0
     t0 = O.time
-    sigma = float("nan")
-    while NORMAL_STRESS > 0:
-        press(NORMAL_STRESS * area * min(1.0, (O.time - t0) / t_ramp))
-        sigma = advance_mean(ctrl)
+    while target > 0:
+        err, reads = update(min(1.0, (O.time - t0) / t_ramp), ctrl)
         k += 1
         if k % 10 == 0:
             fix_new_contacts()
-        check_divergence(ids, (x_lo, x_hi, y_lo, y_hi))
+        check_divergence(scene.box)
         ramped = O.time - t0 >= t_ramp
-        ok_updates = ok_updates + 1 if (ramped and abs(sigma / NORMAL_STRESS - 1.0) < SETTLE_TOL) else 0
+        ok_updates = ok_updates + 1 if (ramped and err < SETTLE_TOL) else 0
         if ok_updates >= hold:
             break
         if O.iter > max_steps:
-            raise Diverged("the normal stress did not settle at %.3g Pa within %d steps (%.0f wave transits): "
-                           "the platen reads %.3g Pa (tolerance %g%%)"
-                           % (NORMAL_STRESS, O.iter, (O.time - t0) / TRANSIT_TIME, sigma, 100 * SETTLE_TOL))
-    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME,
-                    settled_normal_stress=sigma)
+            transits = (O.time - t0) / TRANSIT_TIME
+            raise Diverged("the %s did not settle at %.3g Pa within %d steps (%.0f wave transits): %s "
+                           "(tolerance %g%%)" % (what, target, O.iter, transits, reads, 100 * SETTLE_TOL))
+    SPECIMEN.update(settle_steps=O.iter, settle_transits=(O.time - t0) / TRANSIT_TIME)
+
+# ---- direct shear box: lower half fixed, upper half moved at VELOCITY, pressure-controlled top platen ----
+# The platen is a pressure wall (_pressure.py.j2) pressed by NORMAL_STRESS * width * t.
+SERIES = Series(SERIES_NAMES + ["shear_displacement", "shear_stress", "normal_stress"])
+NORMAL_STRESS = 5000000.0   # Pa, pressed by the top platen
+# platen mass: at least what keeps dt <= (its critical step) / PLATEN_DT_MARGIN (biaxial's walls use
+# 4; 2 let the 0.5 MPa smoke platen go from the floor 0.011 kg to the strip's 0.007 kg: worst row
+# 5.6% -> 4.1% off)
+PLATEN_DT_MARGIN = 2.0
+
+
+def box(center, half):
+    mat = wall_material(MICRO["E_c"], MICRO["kk"])
+    bid = O.bodies.append(utils.box(center, half, fixed=True, material=mat))
+    CBM["walls"].add(bid)
+    return bid
+
+
+def shear_box(scene):
+    """The set_up walls step: the fixed lower half (bottom and two side plates), the upper half's two
+    side plates (reaching above the specimen) and the top platen between them."""
+    x_lo, x_hi, y_lo, y_hi = scene.box
+    rmax = float(np.max(scene.packing["r"]))
+    b = 2.0 * rmax                          # half-thickness of the box plates
+    gap = float(np.min(scene.packing["r"]))  # opening between the halves (< one disk diameter)
+    y_mid = 0.5 * (y_lo + y_hi)
+    zh = 10 * rmax                          # plates are deep in z (the disks sit at z = 0)
+    low_c, low_h = 0.5 * (y_lo + y_mid - 0.5 * gap), 0.5 * (y_mid - 0.5 * gap - y_lo) + b
+    walls = {"lower": [box((0.5 * (x_lo + x_hi), y_lo - b, 0), (0.5 * scene.width + 2 * b, b, zh)),
+                       box((x_lo - b, low_c, 0), (b, low_h, zh)),
+                       box((x_hi + b, low_c, 0), (b, low_h, zh))]}
+    up_lo, up_hi = y_mid + 0.5 * gap, y_hi + 4 * b
+    walls["upper"] = [box((x_lo - b, 0.5 * (up_lo + up_hi), 0), (b, 0.5 * (up_hi - up_lo), zh)),
+                      box((x_hi + b, 0.5 * (up_lo + up_hi), 0), (b, 0.5 * (up_hi - up_lo), zh))]
+    walls["top"] = box((0.5 * (x_lo + x_hi), y_hi + b, 0), (0.5 * scene.width - 1e-3 * rmax, b, zh))
+    SPECIMEN.update(gap=gap)
+    return walls
+
+
+def run():
+    scene = set_up(walls=shear_box, boxes=True)
+    lower, upper, top = scene.walls["lower"], scene.walls["upper"], scene.walls["top"]
+    width, area = scene.width, scene.width * T
+    platen = PressureWall(top, 1, 1, pressure_mass(scene, width, scene.height, PLATEN_DT_MARGIN))
+    SPECIMEN.update(platen_mass=O.bodies[top].state.mass)
+    sigma = [float("nan")]
+
+    def update(fraction, ctrl):
+        platen.set(NORMAL_STRESS * area * fraction)
+        sigma[0] = platen.advance_mean(ctrl, width)
+        return abs(sigma[0] / NORMAL_STRESS - 1.0), "the platen reads %.3g Pa" % sigma[0]
+
+    y_top0 = O.bodies[top].state.pos[1]
+    x_up0 = O.bodies[upper[0]].state.pos[0]
+    settle(scene, NORMAL_STRESS, update, "normal stress")
+    SPECIMEN.update(settled_normal_stress=sigma[0])
     # stage 2: shear the upper half (side plates and platen) at VELOCITY; the platen keeps pressing
     for bid in upper:
         O.bodies[bid].state.vel = Vector3(VELOCITY, 0, 0)
     O.bodies[top].state.vel = Vector3(VELOCITY, O.bodies[top].state.vel[1], 0)
-    n, acc = 0, []
-    while True:
-        n += 1
+    ctrl = control_every(O.dt)
+    every, acc = max(1, sample_every(O.dt) // ctrl), []
+
+    def step():
         # sigma_n = mean over the sample interval (every step): a disk hitting the platen after a bond
         # break is a spike of a few steps, not a change of the normal stress
-        acc.append(advance_mean(ctrl))
-        if n % every:
-            continue
-        fix_new_contacts()
-        refresh_dt()
+        for _ in range(every):
+            acc.append(platen.advance_mean(ctrl, width))
+
+    def measure():
         disp = O.bodies[upper[0]].state.pos[0] - x_up0
         # shear force: mean of what the upper half pushes and what the lower half holds
         f_up = -sum(O.forces.f(i)[0] for i in upper + [top])
         f_lo = sum(O.forces.f(i)[0] for i in lower)
         tau = 0.5 * (f_up + f_lo) / area
-        sigma, acc = float(np.mean(acc)), []
-        settle = (y_top0 - O.bodies[top].state.pos[1]) / height0   # compression positive, dilation negative
-        intact, bn, bs = bond_state()
-        SERIES.add(time=O.time, steps=O.iter, axial_strain=settle, axial_stress=sigma,
-                   lateral_strain=disp / width, lateral_stress=tau, broken_normal=bn, broken_shear=bs,
-                   unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(),
-                   shear_displacement=disp, shear_stress=tau, normal_stress=sigma)
-        check_divergence(ids, (x_lo, x_hi + 0.5 * width, y_lo, y_hi))
-        why = stop(tau, disp / width)
-        if why:
-            return {"stop_reason": why}
+        sigma_n = float(np.mean(acc))
+        acc.clear()
+        settle_strain = (y_top0 - O.bodies[top].state.pos[1]) / scene.height  # compression positive
+        return tau, disp / width, dict(axial_strain=settle_strain, axial_stress=sigma_n,
+                                       lateral_strain=disp / width, lateral_stress=tau,
+                                       shear_displacement=disp, shear_stress=tau, normal_stress=sigma_n)
+
+    x_lo, x_hi, y_lo, y_hi = scene.box
+    return sample_loop(scene, step, measure, box=(x_lo, x_hi + 0.5 * width, y_lo, y_hi))
 
 
 finish(run, SERIES, SPECIMEN)
