@@ -5,10 +5,12 @@ A table set is a folder of tidy CSV files, one row per table cell, sharing the c
 plan, value, r2, source`` (blank where a column does not apply; tables/README.md describes each file).
 Files without a ``coefficient`` column (table 14, the sandstone case) are reference data, kept apart.
 
-Reading a coefficient follows section 4 step 5 of the paper: the particle size ratio and strength
-ratio are fixed (chosen from what the tables hold) and the value is interpolated linearly in Rmin
-between the two nearest rows; no extrapolation.  Every value comes back with the cells it was read
-from, so a calibration can say where each number came from.
+Reading a coefficient: the strength ratio is matched exactly (or by its bin), as in section 4 step 5 of
+the paper.  Rmin and Rmax/Rmin are interpolated linearly between the nearest cells (the paper reads a
+fixed ratio; the tables are sparse, so a common input such as Rmax/Rmin 1.67 at Rmin 0.25 mm would
+otherwise get no start at all).  Beyond the table the nearest cells are used and the Lookup carries a
+warning naming them: a start for the simulation loop, which corrects it, is better than none.  Every
+value comes back with the cells it was read from, so a calibration can say where each number came from.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ class Lookup:
     cells: tuple[Cell, ...]
     weights: tuple[float, ...]
     query: dict = field(default_factory=dict)
+    warning: str | None = None  # set when the query lies beyond the table and the nearest cells were used
 
     def as_dict(self) -> dict:
         return {
@@ -68,6 +71,7 @@ class Lookup:
             "method": self.method,
             "query": self.query,
             "cells": [dict(c.as_dict(), weight=w) for c, w in zip(self.cells, self.weights)],
+            **({"warning": self.warning} if self.warning else {}),
         }
 
 
@@ -172,11 +176,14 @@ class TableSet:
         return cells
 
     def lookup(self, coefficient: str, rmin: float | None = None, ratio: float | None = None,
-               strength_ratio: float | None = None) -> Lookup:
+               strength_ratio: float | None = None, extrapolate: bool = True) -> Lookup:
         """The value of ``coefficient`` at Rmin (metres), Rmax/Rmin and tau_cs/sigma_cn.
 
         Keys a table does not have are ignored (K_B has no strength ratio); keys it has must be given.
-        Raises TableError naming the table, the coefficient and what the table covers.
+        The strength ratio is matched exactly (or by bin); Rmin and Rmax/Rmin are interpolated linearly
+        between the nearest cells and, beyond the table, read from the nearest cells with a warning
+        naming them (``extrapolate=False`` raises instead).  Raises TableError naming the table, the
+        coefficient and what the table covers.
         """
         cells = self._cells(coefficient)
         label = f"table {self.table_of(coefficient)} ({self.name}): {coefficient}"
@@ -198,36 +205,24 @@ class TableSet:
             cells = chosen
             at.append(f"strength ratio {_fmt(strength_ratio)}")
 
-        # particle size ratio: fixed, as in the paper (pick a ratio the table holds)
-        if any(c.ratio is not None for c in cells):
-            if ratio is None:
+        # Rmax/Rmin and Rmin: exact, linear in each between the nearest cells, or the nearest cells
+        if any(c.ratio is not None or c.rmin_mm is not None for c in cells):
+            if any(c.ratio is not None for c in cells) and ratio is None:
                 raise TableError(f"{label} depends on Rmax/Rmin; give one")
-            chosen = [c for c in cells if _same(c.ratio, ratio)]
-            if not chosen:
-                avail = ", ".join(_fmt(r) for r in sorted({c.ratio for c in cells if c.ratio is not None}))
-                raise TableError(f"{label}{_at(at)} has no Rmax/Rmin = {_fmt(ratio)}; available: {avail}")
-            cells = chosen
-            at.append(f"Rmax/Rmin {_fmt(ratio)}")
-
-        # Rmin: exact cell or linear between the nearest rows below and above
-        if any(c.rmin_mm is not None for c in cells):
-            if rmin_mm is None:
+            if any(c.rmin_mm is not None for c in cells) and rmin_mm is None:
                 raise TableError(f"{label} depends on Rmin; give one")
-            rows = sorted((c for c in cells if c.rmin_mm is not None), key=lambda c: c.rmin_mm)
-            exact = [c for c in rows if _same(c.rmin_mm, rmin_mm)]
-            if exact:
-                return Lookup(coefficient, exact[0].value, "exact", (exact[0],), (1.0,), query)
-            below = [c for c in rows if c.rmin_mm < rmin_mm]
-            above = [c for c in rows if c.rmin_mm > rmin_mm]
-            if not below or not above:
-                span = ", ".join(_fmt(c.rmin_mm) for c in rows)
-                raise TableError(f"{label}{_at(at)}: Rmin {_fmt(rmin_mm)} mm is outside the table "
-                                 f"(rows at Rmin {span} mm); choose Rmin within "
-                                 f"{_fmt(rows[0].rmin_mm)}-{_fmt(rows[-1].rmin_mm)} mm")
-            lo, hi = below[-1], above[0]
-            w = (rmin_mm - lo.rmin_mm) / (hi.rmin_mm - lo.rmin_mm)
-            value = lo.value + w * (hi.value - lo.value)
-            return Lookup(coefficient, value, "linear in Rmin", (lo, hi), (1.0 - w, w), query)
+            value, used, weights, beyond = _in_ratio(cells, ratio, rmin_mm)
+            if beyond and not extrapolate:
+                raise TableError(f"{label}{_at(at)}: {'; '.join(beyond)}")
+            method = _method(used, weights, bool(beyond))
+            warning = None
+            if beyond:
+                names = ", ".join(f"Rmin {_fmt(c.rmin_mm)} mm Rmax/Rmin {_fmt(c.ratio)} = {_fmt(c.value)}"
+                                  if c.ratio is not None else f"Rmin {_fmt(c.rmin_mm)} mm = {_fmt(c.value)}"
+                                  for c in used)
+                warning = (f"{label}{_at(at)}: {'; '.join(beyond)}: used the nearest cells ({names}) "
+                           f"-> {value:.4g}")
+            return Lookup(coefficient, value, method, used, weights, query, warning)
 
         if len(cells) != 1:  # cannot happen after the duplicate check, but say so if it does
             raise TableError(f"{label}{_at(at)}: {len(cells)} cells match; the table is ambiguous")
@@ -235,6 +230,59 @@ class TableSet:
 
     def reference_rows(self, table: str | None = None) -> list[dict]:
         return [r for r in self.reference if table is None or str(r.get("table")) == str(table)]
+
+
+def _in_rmin(rows: list[Cell], rmin_mm: float | None) -> tuple[float, tuple, tuple, list[str]]:
+    """One Rmax/Rmin column: exact row, linear between the rows around Rmin, or the nearest row."""
+    rows = sorted(rows, key=lambda c: c.rmin_mm if c.rmin_mm is not None else 0.0)
+    if rmin_mm is None or all(c.rmin_mm is None for c in rows):
+        return rows[0].value, (rows[0],), (1.0,), []
+    exact = [c for c in rows if _same(c.rmin_mm, rmin_mm)]
+    if exact:
+        return exact[0].value, (exact[0],), (1.0,), []
+    below = [c for c in rows if c.rmin_mm < rmin_mm]
+    above = [c for c in rows if c.rmin_mm > rmin_mm]
+    if below and above:
+        lo, hi = below[-1], above[0]
+        w = (rmin_mm - lo.rmin_mm) / (hi.rmin_mm - lo.rmin_mm)
+        return lo.value + w * (hi.value - lo.value), (lo, hi), (1.0 - w, w), []
+    near = below[-1] if below else above[0]
+    col = f" at Rmax/Rmin {_fmt(near.ratio)}" if near.ratio is not None else ""
+    span = f"{_fmt(rows[0].rmin_mm)}-{_fmt(rows[-1].rmin_mm)}" if len(rows) > 1 else _fmt(rows[0].rmin_mm)
+    return near.value, (near,), (1.0,), [f"Rmin {_fmt(rmin_mm)} mm is outside the rows{col} (Rmin {span} mm)"]
+
+
+def _in_ratio(cells: list[Cell], ratio: float | None, rmin_mm: float | None):
+    """Linear in Rmax/Rmin between the two nearest columns (each read in Rmin), or the nearest column."""
+    if ratio is None or all(c.ratio is None for c in cells):
+        return _in_rmin(cells, rmin_mm)
+    columns = sorted({c.ratio for c in cells if c.ratio is not None})
+    at = [r for r in columns if _same(r, ratio)]
+    below = [r for r in columns if r < ratio]
+    above = [r for r in columns if r > ratio]
+    pick = at or ([below[-1], above[0]] if below and above else [below[-1] if below else above[0]])
+    parts = [_in_rmin([c for c in cells if _same(c.ratio, r)], rmin_mm) for r in pick]
+    beyond = [b for p in parts for b in p[3]]
+    if not at and len(pick) == 1:
+        avail = ", ".join(_fmt(r) for r in columns)
+        beyond.insert(0, f"Rmax/Rmin {_fmt(ratio)} is outside the columns ({avail})")
+    if len(pick) == 1:
+        return parts[0][0], parts[0][1], parts[0][2], beyond
+    w = (ratio - pick[0]) / (pick[1] - pick[0])
+    value = (1.0 - w) * parts[0][0] + w * parts[1][0]
+    used = parts[0][1] + parts[1][1]
+    weights = tuple((1.0 - w) * x for x in parts[0][2]) + tuple(w * x for x in parts[1][2])
+    return value, used, weights, beyond
+
+
+def _method(used: tuple, weights: tuple, beyond: bool) -> str:
+    if len(used) == 1:
+        return "nearest cell" if beyond else "exact"
+    ratios = {c.ratio for c in used}
+    rmins = {c.rmin_mm for c in used}
+    how = ("bilinear in Rmin and Rmax/Rmin" if len(ratios) > 1 and len(rmins) > 1
+           else "linear in Rmax/Rmin" if len(ratios) > 1 else "linear in Rmin")
+    return how + (", nearest cells beyond the table" if beyond else "")
 
 
 def _at(parts: list[str]) -> str:

@@ -139,13 +139,18 @@ def test_other_rock_has_no_paper_comparison(tmp_path):
     assert d["unavailable"] == {}  # table 8 has ratio 3 at 0.15 mm for all three branches
 
 
-def test_table_gap_is_reported_per_candidate(tmp_path):
+def test_a_start_beyond_the_tables_uses_the_nearest_cells_and_warns(tmp_path):
     f = tmp_path / "r.yaml"
     f.write_text("name: r\nlab: {brazilian_tensile_strength: 8 MPa, ucs: 120 MPa, "
-                 "youngs_modulus: 30 GPa, poisson_ratio: 0.2}\nparticles: {rmin: 0.15 mm, ratio: 4}\n")
+                 "youngs_modulus: 30 GPa, poisson_ratio: 0.2}\nparticles: {rmin: 0.25 mm, ratio: 1.67}\n")
     d = json.loads(run("calibrate", str(f), "--analytic", "--json").stdout)
-    assert "set1" in d["unavailable"] and "table 8" in d["unavailable"]["set1"]
-    assert {c["name"] for c in d["candidates"]} == {"set2", "brazilian"}
+    assert d["unavailable"] == {} and {c["name"] for c in d["candidates"]} == {"set1", "set2", "brazilian"}
+    # a_U, b_U have one 1.67 row (0.2 mm); c_U, d_U at strength ratio 1 start at 0.3 mm
+    assert len(d["warnings"]) == 4
+    assert any("a_U" in w and "Rmin 0.2 mm Rmax/Rmin 1.67" in w for w in d["warnings"])
+    assert any("c_U" in w and "Rmin 0.3 mm Rmax/Rmin 1.67" in w for w in d["warnings"])
+    text = run("calibrate", str(f), "--analytic").stdout
+    assert text.count("warning: table 8") == 4
 
 
 def test_tables_option_reads_a_folder(tmp_path):

@@ -1,4 +1,4 @@
-"""Reading coefficients as section 4 does: fixed ratio and strength ratio, linear in Rmin."""
+"""Reading coefficients: exact strength ratio, linear in Rmin and Rmax/Rmin, nearest cells beyond the table."""
 
 from __future__ import annotations
 
@@ -54,16 +54,58 @@ def test_bins_of_table7(paper):
         paper.lookup("a_fc", strength_ratio=0.45)
 
 
-def test_rmin_outside_the_rows_names_table_coefficient_and_range(paper):
+def test_rmin_outside_the_rows_raises_when_strict(paper):
     with pytest.raises(TableError) as err:
-        paper.lookup("a_U", rmin=0.5e-3, ratio=2, strength_ratio=2)
+        paper.lookup("a_U", rmin=0.5e-3, ratio=2, strength_ratio=2, extrapolate=False)
     msg = str(err.value)
     assert "table 8" in msg and "a_U" in msg and "0.15-0.3 mm" in msg and "0.5 mm" in msg
 
 
-def test_ratio_not_in_table_lists_available_ratios(paper):
-    with pytest.raises(TableError, match=r"no Rmax/Rmin = 2.5; available: 1.67, 2, 3"):
-        paper.lookup("a_U", rmin=2e-4, ratio=2.5, strength_ratio=2)
+def test_rmin_outside_the_rows_takes_the_nearest_cell_and_warns(paper):
+    got = paper.lookup("a_U", rmin=0.5e-3, ratio=2, strength_ratio=2)
+    assert got.value == 1.461 and got.method == "nearest cell"
+    assert [(c.rmin_mm, c.ratio) for c in got.cells] == [(0.3, 2)]
+    assert "a_U" in got.warning and "Rmin 0.5 mm is outside" in got.warning
+    assert "Rmin 0.3 mm Rmax/Rmin 2 = 1.461" in got.warning
+    assert got.as_dict()["warning"] == got.warning
+
+
+def test_ratio_between_columns_is_linear_in_the_ratio(paper):
+    # K_B has columns 1 and 2 (no 1.67): 0.25 mm rows 0.737 (ratio 1) and 0.970 (ratio 2)
+    kb = paper.lookup("K_B", rmin=0.25e-3, ratio=1.67)
+    lo, hi = (c.value for c in kb.cells)
+    assert [c.ratio for c in kb.cells] == [1, 2] and kb.warning is None
+    assert kb.value == pytest.approx(lo + 0.67 * (hi - lo))
+    assert kb.method == "linear in Rmax/Rmin" and sum(kb.weights) == pytest.approx(1)
+
+
+def test_bilinear_in_rmin_and_ratio(paper):
+    # a_U at ratio 2.5: column 2 (0.15, 0.3 mm rows) and column 3 (0.2 mm exact)
+    a = paper.lookup("a_U", rmin=2e-4, ratio=2.5, strength_ratio=2)
+    col2 = 1.723 + (1.461 - 1.723) / 3
+    col3 = next(c.value for c in a.cells if c.ratio == 3)
+    assert a.value == pytest.approx(0.5 * col2 + 0.5 * col3)
+    assert a.method == "bilinear in Rmin and Rmax/Rmin" and a.warning is None
+    assert sum(a.weights) == pytest.approx(1)
+
+
+def test_common_input_rmin_025_ratio_167_gets_a_start_with_warnings(paper):
+    warned = {}
+    for coef, sr in (("a_U", 2), ("b_U", 2), ("c_U", 1), ("d_U", 1), ("h_U", 1), ("h_U", 2), ("e_U", None),
+                     ("K_B", None)):
+        got = paper.lookup(coef, rmin=0.25e-3, ratio=1.67, strength_ratio=sr)
+        assert got.value > 0
+        warned[coef] = got.warning
+    assert "Rmin 0.2 mm Rmax/Rmin 1.67" in warned["a_U"]  # the only 1.67 row of a_U
+    assert "Rmin 0.3 mm Rmax/Rmin 1.67" in warned["c_U"]
+    assert warned["h_U"] is None and warned["e_U"] is None and warned["K_B"] is None
+
+
+def test_ratio_beyond_the_columns_takes_the_nearest_column(paper):
+    got = paper.lookup("a_U", rmin=2e-4, ratio=1.5, strength_ratio=2)
+    assert got.value == 1.932 and "Rmax/Rmin 1.5 is outside the columns (1.67, 2, 3)" in got.warning
+    with pytest.raises(TableError, match=r"Rmax/Rmin 1.5 is outside the columns \(1.67, 2, 3\)"):
+        paper.lookup("a_U", rmin=2e-4, ratio=1.5, strength_ratio=2, extrapolate=False)
 
 
 def test_missing_strength_ratio_and_missing_coefficient(paper):
@@ -80,8 +122,9 @@ def test_folder_table_set_and_its_errors(tmp_path):
         "table,coefficient,rmin_mm,ratio,value\nfit,K_E,0.1,2,1.0\nfit,K_E,0.3,2,2.0\nfit,K_E,0.5,2,\n")
     ts = load(tmp_path)
     assert ts.lookup("K_E", rmin=0.25e-3, ratio=2).value == pytest.approx(1.75)
-    with pytest.raises(TableError, match="outside the table"):
-        ts.lookup("K_E", rmin=0.5e-3, ratio=2)  # the blank 0.5 cell is absent, not zero
+    with pytest.raises(TableError, match="outside the rows"):
+        ts.lookup("K_E", rmin=0.5e-3, ratio=2, extrapolate=False)  # the blank 0.5 cell is absent, not zero
+    assert ts.lookup("K_E", rmin=0.5e-3, ratio=2).value == 2.0
     (tmp_path / "u.csv").write_text("table,coefficient,rmin_mm,ratio,value\nfit,K_E,0.1,2,3.0\n")
     with pytest.raises(TableError, match="appears twice"):
         load(tmp_path)

@@ -80,6 +80,7 @@ class AnalyticResult:
     provenance: dict
     unavailable: dict = field(default_factory=dict)  # candidate name -> why it could not be computed
     notes: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)  # coefficients read beyond the tables (nearest cells)
 
     def candidate(self, name: str) -> Candidate | None:
         return next((c for c in self.candidates if c.name == name), None)
@@ -93,6 +94,7 @@ class AnalyticResult:
             "unavailable": self.unavailable,
             "provenance": self.provenance,
             "notes": self.notes,
+            "warnings": self.warnings,
         }
 
 
@@ -200,6 +202,21 @@ def step5_candidates(inp: CalibrationInput, tables: TableSet, kk: float):
     return candidates, provenance, unavailable
 
 
+def table_warnings(provenance: dict) -> list[str]:
+    """Every lookup warning (a coefficient read from the nearest cells beyond the table), once each."""
+    found: list[str] = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if isinstance(node.get("warning"), str) and node["warning"] not in found:
+                found.append(node["warning"])
+            for v in node.values():
+                walk(v)
+
+    walk(provenance)
+    return found
+
+
 def calibrate_analytic(inp: CalibrationInput, tables: TableSet) -> AnalyticResult:
     """Section 4 steps 1-5 for ``inp`` with coefficients from ``tables``."""
     p = inp.particles
@@ -224,6 +241,7 @@ def calibrate_analytic(inp: CalibrationInput, tables: TableSet) -> AnalyticResul
     for name, why in unavailable.items():
         notes.append(f"{name}: not available ({why})")
     return AnalyticResult(
+        warnings=table_warnings(provenance),
         name=inp.name, tables=tables.name, rmin=p.rmin, ratio=p.ratio, RR=rr(p.ratio), kk=kk, E_c=E_c,
         mu=inp.options.mu, h_u=h_u, candidates=candidates, provenance=provenance,
         unavailable=unavailable, notes=notes,

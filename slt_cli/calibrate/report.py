@@ -20,8 +20,14 @@ def describe_lookup(d: dict) -> str:
     at = f", strength ratio {sr:g}" if sr is not None else ""
     if d["method"] == "exact":
         return f"{d['coefficient']} {_g(d['value'])} (table {table}{at})"
-    parts = ", ".join(f"{_g(c['rmin_mm'])} mm {_g(c['value'])}" for c in cells)
-    return f"{d['coefficient']} {_g(d['value'])} (table {table}{at}, linear in Rmin: {parts})"
+    ratios = {c.get("ratio") for c in cells}
+
+    def where(c):
+        col = f" ratio {_g(c['ratio'])}" if len(ratios) > 1 or d["method"] == "nearest cell" else ""
+        return f"{_g(c['rmin_mm'])} mm{col} {_g(c['value'])}" if "rmin_mm" in c else f"{col.strip()} {_g(c['value'])}"
+
+    parts = ", ".join(where(c) for c in cells)
+    return f"{d['coefficient']} {_g(d['value'])} (table {table}{at}, {d['method']}: {parts})"
 
 
 def _coef_line(prov: dict) -> str:
@@ -65,6 +71,8 @@ def render(result: AnalyticResult, comparison: dict | None = None) -> str:
             q = row["quantity"]
             out.append(f"    {q:<28}{_fmt_q(q, row['ours']):>14}{_fmt_q(q, row['paper']):>14}"
                        f"{_pct(row['rel_diff']):>9}")
+    for w in r.warnings:
+        out.append(textwrap.fill(f"warning: {w}", width=100, initial_indent="  ", subsequent_indent="    "))
     notes = list(r.notes) + (comparison["notes"] if comparison else [])
     out.append("  notes:")
     for n in notes:
