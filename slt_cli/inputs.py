@@ -181,18 +181,78 @@ class Particles(Strict):
         return v
 
 
+# The calibration's targets: one per lab property (each triaxial peak is its own target of kind
+# "triaxial"); the order of PRIORITY is what is given up first when the model cannot meet them all (last).
+TARGET_NAMES = ("E", "nu", "fc", "triaxial", "sigma_t")
+PRIORITY = TARGET_NAMES
+BOND_RANGE_MAX = 0.6  # gamma = 1.0 diverged in UCS (docs/cbm-on-yade.md, bond range)
+
+
+def _names(value, what: str) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [v.strip() for v in value.split(",") if v.strip()]
+    if not isinstance(value, (list, tuple)) or not value:
+        raise PydanticCustomError("type", "must be a non-empty list of {w} ({n}), got {v!r}",
+                                  {"w": what, "n": ", ".join(TARGET_NAMES), "v!r": repr(value)})
+    out = []
+    for v in value:
+        if v not in TARGET_NAMES:
+            raise PydanticCustomError("value", "unknown {w} {v!r} (choose from {n})",
+                                      {"w": what.rstrip("s"), "v!r": repr(v), "n": ", ".join(TARGET_NAMES)})
+        if v in out:
+            raise PydanticCustomError("value", "{v!r} is given twice", {"v!r": repr(v)})
+        out.append(v)
+    return tuple(out)
+
+
 class Options(Strict):
     """How to calibrate; every field has a default."""
 
-    mu: float = 1.7  # section 4 step 4: the paper keeps mu = 1.7 when the friction angle is not usable
+    mu: float = 1.7  # start of the mu lever (section 4 step 4: the paper keeps 1.7)
     tables: str = "paper"  # 'paper', 'yade', or a folder (relative to the YAML file)
     profile: str = "fast"  # specimen size profile of the simulation check (engine/scenes.py)
     seed: int = 1
-    # the simulation check's adjust loop (slt_cli/calibrate/verify.py)
-    tolerance: float = 0.10  # |sim - lab|/lab allowed for sigma_t, fc and E (a fraction, or "10%")
-    max_iter: int = 3  # adjusted sets simulated at most after the candidates
-    adjust_kk: bool = False  # also correct kk from the simulated nu (eq. 19)
-    strength_target: Literal["sigma_t", "fc", "both"] = "sigma_t"  # what sets sigma_cn (paper: sigma_t)
+    # the simulation loop (slt_cli/calibrate/verify.py, solver.py)
+    tolerance: float = 0.10  # |sim - lab|/lab allowed for every target (a fraction, or "10%")
+    targets: tuple[str, ...] | None = None  # restrict the targets (default: every lab property given)
+    priority: tuple[str, ...] = PRIORITY  # given up from the end when the model cannot meet them all
+    max_iter: int = 8  # solver iterations (one simulated set each) after the candidates
+    max_runs: int = 30  # budget: every run (candidates, iterations, biaxials, seed replicates)
+    seeds: int = 2  # packing seeds the final set is run on (seed, seed + 1, ...): mean +- spread
+    adjust_kk: bool = True  # kk is a lever tied to nu (eq. 19)
+    bond_range: float | Literal["auto"] = 0.0  # gamma: bond pairs with gap <= gamma (R1 + R2); auto/value
+
+    @field_validator("targets", mode="before")
+    @classmethod
+    def _targets(cls, v):
+        return None if v is None else _names(v, "targets")
+
+    @field_validator("priority", mode="before")
+    @classmethod
+    def _priority(cls, v):
+        given = _names(v, "priority names")
+        return given + tuple(n for n in PRIORITY if n not in given)
+
+    @field_validator("bond_range", mode="before")
+    @classmethod
+    def _bond_range(cls, v):
+        if v == "auto":
+            return v
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise PydanticCustomError("type", "must be 0, auto or a number in [0, {m}], got {v!r}",
+                                      {"m": BOND_RANGE_MAX, "v!r": repr(v)})
+        if not 0 <= v <= BOND_RANGE_MAX:
+            raise PydanticCustomError(
+                "range", "must be within [0, {m}] (gamma = 1.0 diverged in the UCS test; "
+                "docs/cbm-on-yade.md), got {v}", {"m": BOND_RANGE_MAX, "v": f"{v:g}"})
+        return float(v)
+
+    @field_validator("max_runs", "seeds")
+    @classmethod
+    def _at_least_one(cls, v):
+        if v < 1:
+            raise PydanticCustomError("range", "must be >= 1, got {v}", {"v": v})
+        return v
 
     @field_validator("profile")
     @classmethod
@@ -245,6 +305,19 @@ class CalibrationInput(Strict):
         if not v.strip():
             raise PydanticCustomError("value", "must not be empty")
         return v
+
+    @model_validator(mode="after")
+    def _targets_given(self):
+        t = self.options.targets
+        if t is not None and "triaxial" in t and not self.lab.triaxial:
+            raise PydanticCustomError("targets", "options.targets: 'triaxial' needs lab.triaxial peaks")
+        return self
+
+    def target_names(self) -> tuple[str, ...]:
+        """The targets in priority order: every lab property given, or options.targets."""
+        have = set(TARGET_NAMES) - ({"triaxial"} if not self.lab.triaxial else set())
+        chosen = have if self.options.targets is None else set(self.options.targets) & have
+        return tuple(n for n in self.options.priority if n in chosen)
 
 
 # --- loading --------------------------------------------------------------------------------------
@@ -307,6 +380,8 @@ def _explain(err: dict) -> str:
         return f"must be a mapping of keys, got {err.get('input')!r}"
     if kind in ("unit", "range", "type", "value", "consistency"):
         return err["msg"]
+    if kind == "targets":  # a cross-field check: the message names its own field
+        return err["msg"].split(": ", 1)[1]
     return f"{err['msg'].removeprefix('Value error, ')}, got {err.get('input')!r}"
 
 
@@ -321,7 +396,8 @@ def parse(data, source: str = "<input>") -> CalibrationInput:
         errors = exc.errors(include_url=False)
         first = errors[0]
         more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
-        raise InputError(f"{source}: {_field_path(first['loc'])}: {_explain(first)}{more}") from None
+        where = "options.targets" if first["type"] == "targets" else _field_path(first["loc"])
+        raise InputError(f"{source}: {where}: {_explain(first)}{more}") from None
 
 
 def load(path: str | Path) -> CalibrationInput:

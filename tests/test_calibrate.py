@@ -184,7 +184,8 @@ GOOD = open(SANDSTONE).read()
     (GOOD.replace("poisson_ratio: 0.226", "poisson_ratio: 0.7"), "lab.poisson_ratio: must be in [0, 0.5), got 0.7"),
     (GOOD.replace("ucs: 64 MPa", "ucs: -64 MPa"), "lab.ucs: must be > 0"),
     (GOOD.replace("ratio: 2", "ratio: 0.5"), "particles.ratio: must be >= 1"),
-    (GOOD.replace("  ucs: 64 MPa", "  ucs: [64 MPa"), "bad.yaml:7: YAML syntax error"),
+    (GOOD.replace("  ucs: 64 MPa", "  ucs: [64 MPa"),
+     f"bad.yaml:{GOOD.splitlines().index('  ucs: 64 MPa') + 2}: YAML syntax error"),  # the line after it
 ])
 def test_bad_yaml_exits_2_with_one_line_naming_the_field(tmp_path, text, fragment):
     f = tmp_path / "bad.yaml"

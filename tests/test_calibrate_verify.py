@@ -1,4 +1,4 @@
-"""`slt calibrate FILE.yaml` (default mode) with the fake YADE: candidates, adjusting, report, reruns, failures."""
+"""`slt calibrate FILE.yaml` (default mode) with the fake YADE: candidates, solver, seeds, report, reruns, failures."""
 
 from __future__ import annotations
 
@@ -19,8 +19,12 @@ SANDSTONE = str(EXAMPLES / "sandstone.yaml")
 TRUTH = {"rmin": 2e-4, "ratio": 2.0, "sigma_cn": 40e6, "tau_cs": 80e6, "kk": 2.172, "E_c": 12e9, "mu": 1.7}
 
 
-def synthetic_yaml(tmp_path, **options) -> str:
-    t = TRUTH
+# Off the analytic sets (another strength ratio, E_c, mu): the solver has to iterate.
+TRUTH2 = {**TRUTH, "sigma_cn": 30e6, "tau_cs": 45e6, "E_c": 15e9, "mu": 1.0}
+
+
+def synthetic_yaml(tmp_path, truth=None, **options) -> str:
+    t = truth or TRUTH
     lab = {"brazilian_tensile_strength": f"{formulas.brazilian_strength(t) / 1e6!r} MPa",
            "ucs": f"{formulas.ucs_strength(t) / 1e6!r} MPa",
            "youngs_modulus": f"{formulas.young(t) / 1e9!r} GPa",
@@ -44,60 +48,77 @@ def run(*args):
                               obj={"kinds": scene.KINDS})
 
 
+def _report_dir(tmp_path, name="synthetic_rock", profile="smoke"):
+    return tmp_path / "out/calibrate" / name / profile
+
+
 def test_default_mode_converges_on_the_fakes_known_laws(fake, tmp_path):
-    f = synthetic_yaml(tmp_path, tolerance="0.001%")
+    f = synthetic_yaml(tmp_path, TRUTH2, tolerance="1%")
     res = run(f, "--out", str(tmp_path / "out"), "--json")
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
-    assert doc["mode"] == "verified" and doc["converged"] and doc["status"] == "ok"
+    assert doc["mode"] == "verified" and doc["converged"] and doc["status"] == "ok", json.dumps(
+        [(t["name"], t["micro"], t["errors"]) for t in doc["trials"]] + [doc["iterations"]], indent=1)
     names = [t["name"] for t in doc["trials"]]
-    assert names[:3] == ["set1", "set2", "brazilian"] and names[3] == "adjusted1"
+    assert names[:3] == ["set1", "set2", "brazilian"] and names[3] == "iter1"
     fin = doc["final"]
-    assert fin["set"] == "adjusted1" and fin["within_tolerance"]
-    assert fin["micro"]["sigma_cn"] == pytest.approx(40e6, rel=1e-4)
-    assert fin["micro"]["tau_cs"] == pytest.approx(80e6, rel=1e-4)
-    assert fin["micro"]["E_c"] == pytest.approx(12e9, rel=1e-4)
-    assert doc["steps"][1]["stage"] == "choose ratio" and doc["steps"][1]["chosen"] == "set1"
-    # the triaxial rows of the final set, as biaxial tests at the lab's confining stresses
+    assert fin["within_tolerance"] and fin["seeds"] == [1, 2] and fin["set"].startswith("iter")
+    for k in ("sigma_cn", "E_c", "kk"):
+        assert fin["micro"][k] == pytest.approx(TRUTH2[k], rel=0.03), k
+    assert set(doc["targets"]) == {"E", "nu", "fc", "triaxial@1MPa", "triaxial@6MPa", "sigma_t"}
+    for name, t in doc["targets"].items():
+        assert t["met"] and abs(t["error"]) <= 0.01 and t["why"] == "within ±1%", name
+        assert t["spread"] == 0  # the fake has no seed scatter
     assert [x["confining"] for x in fin["triaxial"]] == [1e6, 6e6]
     for x in fin["triaxial"]:
-        assert x["error"] == pytest.approx(0, abs=1e-3)
+        assert abs(x["error"]) <= 0.01
+    c = doc["counts"]
+    assert c["runs"] <= 30 and c["runs"] == c["launched"] and c["budget"] == 30
     calls = fake.calls()
-    assert {c["kind"] for c in calls} == {"packing", "brazilian", "ucs", "biaxial"}
-    assert len(fake.calls("ucs")) == 4 and len(fake.calls("biaxial")) == 2
-    assert doc["counts"] == {"runs": 10, "launched": 10, "cached": 0, "failed": 0}
+    assert {x["kind"] for x in calls} == {"packing", "brazilian", "ucs", "biaxial"}
+    assert len(fake.calls("ucs")) + len(fake.calls("brazilian")) + len(fake.calls("biaxial")) == c["runs"]
+    assert {r["seed"] for r in doc["runs"] if r["kind"] == "ucs"} == {1, 2}
     for r in doc["runs"]:
         assert r["path"].endswith("result.h5") and r["key"] in r["path"]
-    # the report folder
-    rep = tmp_path / "out/calibrate/synthetic_rock"
+    # the report folder, keyed by profile
+    rep = _report_dir(tmp_path)
     md = (rep / "report.md").read_text()
     js = json.loads((rep / "report.json").read_text())
     assert js["final"] == fin and js["report"]["md"] == str(rep / "report.md")
     assert (rep / "ucs_curves.png").read_bytes()[:4] == b"\x89PNG"
-    for text in ("| σt/MPa | err % |", "adjusted1 (final)", "σ1 at σ3 6 MPa", "## Runs", "eq. 11",
-                 "Final micro-parameters", "40 MPa", "12 GPa", "ucs_curves.png", "## Analytic start"):
-        assert text in md, text
+    assert not (rep / "tradeoff.png").exists()  # nothing was given up
+    summary, appendix = md.split("## Appendix: runs")
+    assert md.startswith("# Calibration of synthetic rock") and "## Summary" in summary.split("## Solver path")[0]
+    for text in ("**Final micro-parameters**", "| target | lab | simulated | error | met |", "| E | ",
+                 "σ1 peak at σ3 6 MPa", "Profile** `smoke`", "UCS 10 × 10 mm", "disks", "slt 0.1.0",
+                 "CJGE20231229", "CITATION.cff", "## Solver path", "iter1", "## Analytic start"):
+        assert text in summary, text
     for r in js["runs"]:
-        assert f"`{r['key']}`" in md and r["path"] in md
+        assert r["key"] not in summary and str(tmp_path) not in summary
+        assert f"`{r['key']}`" in appendix and r["path"] in appendix
+    widest = max(line.count("|") - 1 for line in md.splitlines() if line.startswith("|"))
+    assert widest <= 11
 
 
 def test_human_summary_and_rerun_without_yade(fake, tmp_path, monkeypatch):
-    f = synthetic_yaml(tmp_path, tolerance="0.001%")
+    f = synthetic_yaml(tmp_path, TRUTH2, tolerance="1%")
     res = run(f, "--out", str(tmp_path / "out"))
     assert res.exit_code == 0, res.output
     out = res.stdout
-    assert "converged after 1 adjusted set" in out and "final set adjusted1" in out
-    assert "report: " + str(tmp_path / "out/calibrate/synthetic_rock/report.md") in out
-    assert len(out.splitlines()) <= 10
+    assert "converged after" in out and "final set iter" in out and "seeds 1, 2" in out
+    assert "E    " in out and "yes" in out and "bond range 0" in out
+    assert "report: " + str(_report_dir(tmp_path) / "report.md") in out
+    assert len(out.splitlines()) <= 14
+    n = json.loads((_report_dir(tmp_path) / "report.json").read_text())["counts"]["runs"]
     # every run finished: a rerun reads them and needs no YADE at all
     monkeypatch.setenv("SLT_YADE_PYTHON", str(tmp_path / "no-such-python"))
     again = run(f, "--out", str(tmp_path / "out"))
     assert again.exit_code == 0, again.output
-    assert "runs: 10 (0 launched, 10 reused, 0 not ok)" in again.stdout
+    assert f"runs: {n} of a budget of 30 (0 launched, {n} reused, 0 not ok)" in again.stdout
 
 
 def test_rerun_recomputes_nothing(fake, tmp_path):
-    f, out = synthetic_yaml(tmp_path, tolerance="0.001%"), str(tmp_path / "out")
+    f, out = synthetic_yaml(tmp_path, TRUTH2, tolerance="1%"), str(tmp_path / "out")
     first = json.loads(run(f, "--out", out, "--json").stdout)
     n = len(fake.calls())
     res = run(f, "--out", out, "--json")
@@ -117,16 +138,16 @@ def test_failing_run_is_reported_and_finished_results_are_kept(fake, tmp_path):
     lines = res.stderr.strip().splitlines()  # progress lines, then the one error line
     err = lines[-1]
     assert [ln for ln in lines if ln.startswith("slt: error")] == [err] and "Traceback" not in res.output
-    assert err.startswith("slt: error: 3 of 6 runs did not finish ok (set1 ucs: failed: diverged")
+    assert err.startswith("slt: error: 3 of 6 runs did not finish ok (set1 ucs seed 1: failed: diverged")
     assert "finished runs are kept" in err
-    md = (out / "calibrate/synthetic_rock/report.md").read_text()
-    assert "| set1 | ucs | failed |" in md and "diverged" in md
-    doc = json.loads((out / "calibrate/synthetic_rock/report.json").read_text())
+    md = (_report_dir(tmp_path)/ "report.md").read_text()
+    assert "| set1 | ucs seed 1 | failed |" in md and "diverged" in md
+    doc = json.loads((_report_dir(tmp_path) / "report.json").read_text())
     assert doc["status"] == "failed" and not doc["converged"] and doc["final"] is None
     ok = [r for r in doc["runs"] if r["status"] == "ok"]
-    assert {r["test"] for r in ok} == {"brazilian"} and len(ok) == 3
+    assert {r["test"] for r in ok} == {"brazilian seed 1"} and len(ok) == 3
     assert all((tmp_path / r["path"]).exists() for r in ok)
-    assert "failed   set1 ucs" in res.stdout  # the summary lists the failed runs
+    assert "failed   set1 ucs seed 1" in res.stdout  # the summary lists the failed runs
 
 
 def test_missing_yade_is_one_line_exit_3(fake, tmp_path, monkeypatch):
@@ -139,45 +160,66 @@ def test_missing_yade_is_one_line_exit_3(fake, tmp_path, monkeypatch):
     assert not (tmp_path / "out/runs").exists()
 
 
-def test_sandstone_on_the_fake_stops_when_the_rule_repeats_itself(fake, tmp_path):
-    # The fake's K_B (1.9) gives fc/sigma_t ~3 at ratio 2, far from the sandstone's 10.7: sigma_cn from
-    # sigma_t leaves fc far off, and the next proposal is the same set, so the loop stops early.
-    res = run(SANDSTONE, "--out", str(tmp_path / "out"), "--profile", "smoke", "--json")
+def test_sandstone_on_the_fake_gives_up_sigma_t_and_meets_the_rest(fake, tmp_path):
+    # The fake's K_B (1.9) gives fc/sigma_t ~3 at ratio 2, far from the sandstone's 10.7 at any strength
+    # ratio: sigma_t (last in the priority) is given up, the others are met, the report says why.
+    res = run(SANDSTONE, "--out", str(tmp_path / "out"), "--profile", "smoke", "--bond-range", "0", "--json")
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
-    assert not doc["converged"] and "proposes adjusted1 again" in doc["stop_reason"]
-    assert [t["name"] for t in doc["trials"]] == ["set1", "set2", "brazilian", "adjusted1"]
-    fin = doc["final"]
-    assert fin["set"] == "adjusted1" and not fin["within_tolerance"]
-    assert fin["errors"]["sigma_t"] == pytest.approx(0, abs=1e-3)
+    assert not doc["converged"]
+    t = doc["targets"]
+    assert t["sigma_t"]["given_up"] and not t["sigma_t"]["met"] and t["sigma_t"]["error"] > 1
+    assert "out of reach" in t["sigma_t"]["why"] and "fc/sigma_t" in t["sigma_t"]["why"]
+    for name in ("E", "nu", "fc"):
+        assert t[name]["met"], (name, t[name])
+    assert doc["fc_over_sigma_t"]["lab"] == pytest.approx(64 / 5.99)
+    assert doc["fc_over_sigma_t"]["measured_range"][1] < 5
+    assert doc["counts"]["runs"] <= 30
     assert doc["paper"]["table14"]["set3"]["micro"]["sigma_cn"] == 45e6
-    md = (tmp_path / "out/calibrate/sandstone/report.md").read_text()
-    assert "paper set3" in md and "The paper's table 14" in md and "as if fc were" in md
+    rep = _report_dir(tmp_path, "sandstone")
+    md = (rep / "report.md").read_text()
+    assert "paper set3" in md and "The paper's table 14" in md and "no (given up)" in md
+    assert (rep / "tradeoff.png").read_bytes()[:4] == b"\x89PNG" and "![Trade-off](tradeoff.png)" in md
 
 
-def test_max_iter_zero_simulates_only_the_candidates(fake, tmp_path):
+def test_max_iter_zero_simulates_the_candidates_and_checks_the_best(fake, tmp_path):
     res = run(synthetic_yaml(tmp_path, tolerance="0.001%"), "--out", str(tmp_path / "out"), "--max-iter", "0",
               "--json")
     doc = json.loads(res.stdout)
     assert [t["name"] for t in doc["trials"]] == ["set1", "set2", "brazilian"]
     assert "max_iter (0)" in doc["stop_reason"]
+    fin = doc["final"]
+    assert fin["seeds"] == [1, 2] and all(x["sigma1_peak"] for x in fin["triaxial"])
+
+
+def test_budget_and_restricted_targets(fake, tmp_path):
+    f = synthetic_yaml(tmp_path, tolerance="0.001%", targets=["E", "fc"])
+    doc = json.loads(run(f, "--out", str(tmp_path / "out"), "--max-runs", "9", "--json").stdout)
+    assert set(doc["targets"]) == {"E", "fc"}
+    assert doc["counts"]["runs"] <= 9 and "run budget (9)" in doc["stop_reason"]
+    assert not fake.calls("brazilian") and not fake.calls("biaxial")  # what no target needs is not run
 
 
 @pytest.mark.parametrize("bad, fragment", [("--tolerance=abc", "Invalid value for '--tolerance'"),
-                                           ("--profile=huge", "Invalid value for '--profile'")])
+                                           ("--profile=huge", "Invalid value for '--profile'"),
+                                           ("--bond-range=1.0", "gamma = 1.0 diverged"),
+                                           ("--bond-range=x", "Invalid value for '--bond-range'")])
 def test_bad_options_are_usage_errors(fake, tmp_path, bad, fragment):
     res = run(SANDSTONE, bad)
     assert res.exit_code == 2 and fragment in res.stderr
 
 
-def test_strength_target_option_reaches_the_rule(fake, tmp_path):
-    res = run(SANDSTONE, "--out", str(tmp_path / "out"), "--profile", "smoke", "--max-iter", "1",
-              "--strength-target", "fc", "--json")
+def test_bond_range_enters_the_run_keys(fake, tmp_path):
+    res = run(synthetic_yaml(tmp_path), "--out", str(tmp_path / "out"), "--bond-range", "0.3", "--max-iter", "0",
+              "--seeds", "1", "--json")
     doc = json.loads(res.stdout)
-    assert doc["settings"]["strength_target"] == "fc"
-    # base: brazilian (ratio 2, closest overall); fc x 64/42.1 takes its sigma_cn to set1's, which the
-    # fake's eq. 12 puts on the lab's fc already: the rule proposes set1 again and stops there
-    assert [t["name"] for t in doc["trials"]] == ["set1", "set2", "brazilian"]
-    assert "proposes set1 again" in doc["stop_reason"]
-    assert doc["trials"][0]["errors"]["fc"] == pytest.approx(0, abs=1e-3)
-    assert doc["final"]["set"] == "brazilian"  # not converged: the smallest worst error of sigma_t, fc, E
+    assert doc["settings"]["bond_range"] == 0.3 and doc["final"]["micro"]["bond_range"] == 0.3
+    import h5py
+    specs = []
+    for r in doc["runs"]:
+        with h5py.File(r["path"], "r") as h5:
+            specs.append(json.loads(h5.attrs["spec"]))
+    assert specs and all(sp["micro"]["bond_range"] == 0.3 and sp["scene"]["bond_gap"] == 0.3 for sp in specs)
+    plain = json.loads(run(synthetic_yaml(tmp_path), "--out", str(tmp_path / "out"), "--max-iter", "0",
+                           "--seeds", "1", "--json").stdout)
+    assert not {r["key"] for r in plain["runs"]} & {r["key"] for r in doc["runs"]}

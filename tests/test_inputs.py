@@ -80,6 +80,23 @@ def test_options_and_triaxial_are_optional_and_plain_numbers_use_field_units():
 BASE = yaml.safe_load(SANDSTONE.read_text())
 
 
+def test_targets_are_every_lab_property_in_priority_order():
+    inp = inputs.load(SANDSTONE)
+    assert inp.target_names() == ("E", "nu", "fc", "triaxial", "sigma_t")
+    assert inp.options.bond_range == "auto" and inp.options.seeds == 2 and inp.options.max_runs == 30
+    data = copy.deepcopy(BASE)
+    data["options"] = {"targets": "fc, E", "priority": ["fc"], "bond_range": 0.4}
+    inp = inputs.parse(data, "f.yaml")
+    assert inp.target_names() == ("fc", "E") and inp.options.bond_range == 0.4
+    assert inp.options.priority == ("fc", "E", "nu", "triaxial", "sigma_t")  # the rest in the default order
+    del data["lab"]["triaxial"]
+    data["options"] = {}
+    assert inputs.parse(data, "f.yaml").target_names() == ("E", "nu", "fc", "sigma_t")
+    data["options"] = {"targets": ["triaxial", "fc"]}
+    with pytest.raises(InputError, match=r"f.yaml: options.targets: 'triaxial' needs lab.triaxial peaks"):
+        inputs.parse(data, "f.yaml")
+
+
 def _set(path, value):
     def mutate(d):
         *head, last = path
@@ -109,6 +126,14 @@ def _set(path, value):
     (_set(("lab", "triaxial"), [{"confining": "-1 MPa", "peak": "70 MPa"}]),
      "f.yaml: lab.triaxial[0].confining: must be >= 0"),
     (_set(("name",), KeyError), "f.yaml: name: missing (required)"),
+    (_set(("options",), {"bond_range": 1.0}), "f.yaml: options.bond_range: must be within [0, 0.6] (gamma = 1.0"),
+    (_set(("options",), {"bond_range": "yes"}), "f.yaml: options.bond_range: must be 0, auto or a number"),
+    (_set(("options",), {"targets": ["fc", "ucs"]}), "f.yaml: options.targets: unknown target 'ucs' (choose"),
+    (_set(("options",), {"targets": []}), "f.yaml: options.targets: must be a non-empty list of targets"),
+    (_set(("options",), {"priority": ["fc", "E", "fc"]}), "f.yaml: options.priority: 'fc' is given twice"),
+    (_set(("options",), {"seeds": 0}), "f.yaml: options.seeds: must be >= 1, got 0"),
+    (_set(("options",), {"max_runs": 0}), "f.yaml: options.max_runs: must be >= 1, got 0"),
+    (_set(("options",), {"strength_target": "fc"}), "f.yaml: options.strength_target: unknown key"),
     (_set(("particles",), "big"), "f.yaml: particles: must be a mapping"),
 ])
 def test_bad_fields_give_one_line_with_file_and_path(mutate, message):

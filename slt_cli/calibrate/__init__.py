@@ -2,7 +2,7 @@
 
 ``calibrate(inp, tables, verify=None)`` is the one entry point the CLI uses.  The analytic result is the
 starting point; a ``verify`` callable takes the input and the analytic result and returns its own result:
-``verify.verify`` simulates the candidate sets and adjusts them by the rule of ``adjust.py`` (the command's
+``verify.verify`` simulates the candidate sets and moves every lever by the solver of ``solver.py`` (the command's
 default mode); ``markdown.py`` and ``figure.py`` write its report.
 """
 

@@ -6,7 +6,7 @@ Young's modulus (eq. 16, table 10), step 4 mu (input, default 1.7), step 5 bond 
 (eq. 11, table 4 K_B).  Each number carries the coefficients and table cells it came from.
 
 All quantities are SI.  The inversions are pure functions so they can be tested against the paper's
-own arithmetic and reused by the simulate-and-adjust loop.
+own arithmetic and reused by the simulation loop.
 """
 
 from __future__ import annotations

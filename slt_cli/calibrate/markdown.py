@@ -1,6 +1,9 @@
-"""report.md of a verified calibration: the steps, table 14's layout with errors, the final set, the runs.
+"""report.md of a calibration by simulation, pasteable into a report.
 
-Reads only the report object of ``verify.py`` (SI) and shows MPa, GPa and mm.
+The summary block comes first: the rock, the final set, one row per target (lab, simulated, error, met),
+the profile with its specimen sizes and disk counts, the slt and YADE versions and how to cite.  No
+absolute paths or run keys appear before the runs appendix at the end; no table is wider than 10 columns.
+Reads only the report object (``summary.report_object``, SI) and shows MPa, GPa and mm.
 """
 
 from __future__ import annotations
@@ -9,123 +12,175 @@ import textwrap
 
 from ..units import fmt_gpa, fmt_mm, fmt_mpa
 
-
-def _num(x, scale: float, digits: int) -> str:
-    return "—" if x is None else f"{x / scale:.{digits}f}"
-
-
-def _err(e) -> str:
-    return "—" if e is None else f"{e * 100:+.1f}"
+CITATION = ("Miao L., Liu X., Fu Y., Zhou X., Guo X. (2025). Calibration method for microscopic parameters in "
+            "particle flow code models for rock-like materials: semi-analytical lookup table approach. "
+            "Chinese Journal of Geotechnical Engineering 2025(6), 1259-1269. doi:10.11779/CJGE20231229")
+TESTS = {"brazilian": "Brazilian disc", "ucs": "UCS", "biaxial": "biaxial"}
 
 
-def _code(x) -> str:
-    return "—" if x is None else f"`{x}`"
+def _fmt(kind: str, x: float | None) -> str:
+    if x is None:
+        return "—"
+    if kind == "E":
+        return f"{x / 1e9:.3f} GPa"
+    if kind == "nu":
+        return f"{x:.3f}"
+    return f"{x / 1e6:.2f} MPa"
 
 
-def _tri_label(c: float) -> str:
-    return f"σ1 at σ3 {c / 1e6:g} MPa"
+def _label(name: str) -> str:
+    if name.startswith("triaxial@"):
+        return f"σ1 peak at σ3 {name.split('@')[1].replace('MPa', ' MPa')}"
+    return {"sigma_t": "σt (Brazilian)", "fc": "fc (UCS)", "E": "E", "nu": "ν"}.get(name, name)
 
 
-def table14_layout(rows: list[dict], confinings: list[float]) -> list[str]:
-    """Rows ``{label, micro|None, simulated, errors, triaxial: {confining: (value, err)}}`` as markdown."""
-    head = ["set", "Rmin/mm", "Rmax/Rmin", "σcn/MPa", "kk", "E_c/GPa", "τcs/MPa", "μ",
-            "σt/MPa", "err %", "fc/MPa", "err %", "E/GPa", "err %", "ν", "err %"]
-    for c in confinings:
-        head += [f"{_tri_label(c)}/MPa", "err %"]
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        m, s, e = r.get("micro"), r.get("simulated", {}), r.get("errors", {})
-        cells = [r["label"]]
-        if m:
-            cells += [f"{m['rmin'] * 1e3:g}", f"{m['ratio']:g}", _num(m["sigma_cn"], 1e6, 3), f"{m['kk']:.4g}",
-                      _num(m["E_c"], 1e9, 3), _num(m["tau_cs"], 1e6, 3), f"{m['mu']:g}"]
-        else:
-            cells += ["—"] * 7
-        cells += [_num(s.get("sigma_t"), 1e6, 2), _err(e.get("sigma_t")), _num(s.get("fc"), 1e6, 2),
-                  _err(e.get("fc")), _num(s.get("E"), 1e9, 3), _err(e.get("E")),
-                  "—" if s.get("nu") is None else f"{s['nu']:.3f}", _err(e.get("nu"))]
-        tri = r.get("triaxial", {})
-        for c in confinings:
-            v, er = tri.get(c, (None, None))
-            cells += [_num(v, 1e6, 2), _err(er)]
-        out.append("| " + " | ".join(cells) + " |")
+def target_rows(doc: dict) -> list[list[str]]:
+    """[target, lab, simulated (mean ± spread), error, met/why] per target, priority order."""
+    rows = [["target", "lab", "simulated", "error", "met"]]
+    for name, t in doc["targets"].items():
+        sim = _fmt(t["kind"], t["simulated"])
+        if t["simulated"] is not None and t.get("spread"):
+            sim += f" ± {_fmt(t['kind'], t['spread']).split()[0]}"
+        err = "—" if t["error"] is None else f"{t['error'] * 100:+.1f}%"
+        rows.append([_label(name), _fmt(t["kind"], t["lab"]), sim, err,
+                     "yes" if t["met"] else ("no (given up)" if t["given_up"] else "no")])
+    return rows
+
+
+def final_set_text(m: dict) -> str:
+    g = m.get("bond_range", 0.0)
+    return (f"Rmin {fmt_mm(m['rmin'])}, Rmax/Rmin {m['ratio']:g}, sigma_cn {fmt_mpa(m['sigma_cn'])}, "
+            f"tau_cs {fmt_mpa(m['tau_cs'])} (ratio {m['tau_cs'] / m['sigma_cn']:.3g}), kk {m['kk']:.4g}, "
+            f"E_c {fmt_gpa(m['E_c'])}, mu {m['mu']:.4g}, bond range {g:g}")
+
+
+def _table(rows: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])] + [
+        "| " + " | ".join(r) + " |" for r in rows[1:]]
+
+
+def _micro_rows(m: dict) -> list[list[str]]:
+    return [["Rmin", "Rmax/Rmin", "σcn", "τcs", "τcs/σcn", "kk = kn/ks", "E_c", "μ", "bond range γ"],
+            [fmt_mm(m["rmin"]), f"{m['ratio']:g}", fmt_mpa(m["sigma_cn"]), fmt_mpa(m["tau_cs"]),
+             f"{m['tau_cs'] / m['sigma_cn']:.3g}", f"{m['kk']:.4g}", fmt_gpa(m["E_c"]), f"{m['mu']:.4g}",
+             f"{m.get('bond_range', 0.0):g}"]]
+
+
+def _lab_line(doc: dict) -> str:
+    lab = doc["lab"]
+    tri = ", ".join(f"σ1 {t['peak'] / 1e6:g} MPa at σ3 {t['confining'] / 1e6:g} MPa" for t in lab["triaxial"])
+    return (f"σt {lab['sigma_t'] / 1e6:g} MPa, UCS {lab['fc'] / 1e6:g} MPa, E {lab['E'] / 1e9:g} GPa, "
+            f"ν {lab['nu']:g}" + (f"; triaxial: {tri}" if tri else ""))
+
+
+def specimens(doc: dict) -> list[str]:
+    """One line per test kind of the final set: specimen size and disk count (first seed)."""
+    fin = doc.get("final") or {}
+    trial = next((t for t in doc["trials"] if t["name"] == fin.get("set")), None)
+    out, seen = [], set()
+    for label, rec in (trial or {}).get("runs", {}).items():
+        kind = rec.get("kind")
+        if kind in seen or rec.get("status") != "ok" or not rec.get("size"):
+            continue
+        seen.add(kind)
+        w, h = rec["size"]
+        shape = f"disc ⌀ {w * 1e3:g} mm" if kind == "brazilian" else f"{w * 1e3:g} × {h * 1e3:g} mm"
+        n = rec["macro"].get("n_disks")
+        out.append(f"{TESTS.get(kind, kind)} {shape}" + (f", {int(n)} disks" if n else ""))
     return out
 
 
-def _ours_rows(doc: dict) -> list[dict]:
-    lab = doc["lab"]
-    rows = [{"label": f"lab ({doc['name']})", "micro": None,
-             "simulated": {k: lab[k] for k in ("sigma_t", "fc", "E", "nu")}, "errors": {},
-             "triaxial": {t["confining"]: (t["peak"], None) for t in lab["triaxial"]}}]
-    final = (doc.get("final") or {}).get("set")
+def summary_block(doc: dict) -> list[str]:
+    s, c = doc["settings"], doc["counts"]
+    fin = doc.get("final")
+    verdict = "converged" if doc["converged"] else "not converged"
+    out = [f"# Calibration of {doc['name']} (contact-bond model, YADE)", "", "## Summary", "",
+           f"- **Rock**: {doc['name']} — lab {_lab_line(doc)}.",
+           f"- **Result**: {verdict} ({doc['stop_reason']}); tolerance ±{s['tolerance'] * 100:g}% on every target, "
+           f"judged on the mean of {len((fin or {}).get('seeds') or [1])} packing seed(s).", ""]
+    if fin:
+        out += ["**Final micro-parameters** (set `" + fin["set"] + "`):", ""] + _table(_micro_rows(fin["micro"]))
+        out += ["", "**Targets** (simulated: mean ± half the range over the seeds; error = sim/lab − 1):", ""]
+        out += _table(target_rows(doc)) + [""]
+        for name, t in doc["targets"].items():
+            if not t["met"]:
+                out.append(textwrap.fill(f"- {_label(name)}: {t['why']}.", width=110, subsequent_indent="  "))
+        out.append("")
+    else:
+        out += ["No set could be simulated; see the runs appendix.", ""]
+    sizes = "; ".join(specimens(doc)) or "no finished run"
+    out += [f"- **Profile** `{s['profile']}`: {sizes}; seeds {', '.join(map(str, s['seeds']))}.",
+            f"- **Runs**: {c['runs']} of a budget of {c['budget']}, {c['iterations']} solver iteration(s); "
+            f"tables `{doc['tables']}`.",
+            f"- **Software**: slt {doc.get('versions', {}).get('slt', '?')}, YADE "
+            f"{doc.get('versions', {}).get('yade', '?')}.",
+            f"- **Cite**: {CITATION}; and slt itself (CITATION.cff).", ""]
+    return out
+
+
+def _path_rows(doc: dict) -> tuple[list[list[str]], list[list[str]]]:
+    """The levers' path and the errors of every set, as two tables (one would be 15+ columns wide)."""
+    names = list(doc["targets"])
+    levers = [lv["name"] for lv in doc["levers"]]
+    lev = [["set", "from"] + levers]
+    err = [["set"] + [_label(n).split(" (")[0] for n in names]]
     for t in doc["trials"]:
-        label = t["name"] + (" (final)" if t["name"] == final else "")
-        rows.append({"label": label, "micro": t["micro"], "simulated": t["simulated"], "errors": t["errors"],
-                     "triaxial": {x["confining"]: (x["sigma1_peak"], x["error"]) for x in t["triaxial"]}})
-    return rows
-
-
-def _paper_rows(paper: dict) -> list[dict]:
-    rows = []
-    for name in ("set1", "set2", "set3"):
-        r = paper["table14"][name]
-        rows.append({"label": f"paper {name}", "micro": r["micro"], "simulated": r["simulated"],
-                     "errors": r["errors"],
-                     "triaxial": {c: (v, e) for c, v, e in r.get("triaxial", [])}})
-    return rows
+        vals = []
+        for n in levers:
+            v = t["levers"].get(n)
+            vals.append("—" if v is None else fmt_mpa(v) if n == "sigma_cn" else fmt_gpa(v) if n == "E_c"
+                        else f"{v:.4g}")
+        lev.append([t["name"], t["base"] or "analytic"] + vals)
+        err.append([t["name"] + (" (failed)" if t["failed"] else "")] + [
+            "—" if n not in t["errors"] else f"{t['errors'][n] * 100:+.1f}%" for n in names])
+    return lev, err
 
 
 def render(doc: dict, analytic_text: str = "") -> str:
-    s = doc["settings"]
-    confinings = [t["confining"] for t in doc["lab"]["triaxial"]]
-    out = [f"# Calibration of {doc['name']}: verified by simulation", ""]
-    verdict = ("converged" if doc["converged"] else "not converged") + f" ({doc['stop_reason']})"
-    out += [f"- Result: **{verdict}**; status of the runs: {doc['status']} "
-            f"({doc['counts']['runs']} runs: {doc['counts']['launched']} launched, "
-            f"{doc['counts']['cached']} reused, {doc['counts']['failed']} not ok).",
-            *([f"- Why: {doc['diagnosis']}."] if doc.get("diagnosis") else []),
-            f"- Profile `{s['profile']}`, seed {s['seed']}, tolerance ±{s['tolerance'] * 100:g}% on σt, fc and E, "
-            f"at most {s['max_iter']} adjusted set(s), σcn set by {s['strength_target']}, "
-            f"kk correction {'on' if s['adjust_kk'] else 'off'}, "
-            f"{s['workers']} workers, tables `{doc['tables']}`, runs in `{s['out']}`.", ""]
-
-    fin = doc.get("final")
-    out += ["## Final micro-parameters", ""]
-    if fin:
-        m = fin["micro"]
-        out += [f"Set **{fin['set']}**"
-                + (" (within the tolerance)" if fin["within_tolerance"] else " (best found; outside the tolerance)")
-                + ":", "",
-                "| Rmin | Rmax/Rmin | σcn | τcs | τcs/σcn | kk = kn/ks | E_c | μ |", "|---|---|---|---|---|---|---|---|",
-                f"| {fmt_mm(m['rmin'])} | {m['ratio']:g} | {fmt_mpa(m['sigma_cn'])} | {fmt_mpa(m['tau_cs'])} | "
-                f"{m['tau_cs'] / m['sigma_cn']:.3g} | {m['kk']:.4g} | {fmt_gpa(m['E_c'])} | {m['mu']:g} |", ""]
-    else:
-        out += ["No set could be simulated; see the failed runs below.", ""]
-
-    out += ["## Simulated vs lab (table 14 layout; error = sim/lab − 1 in %)", ""]
-    out += table14_layout(_ours_rows(doc), confinings) + [""]
-    if doc.get("paper"):
-        p = doc["paper"]
-        out += ["## The paper's table 14 (PFC2D) beside ours", ""]
-        out += table14_layout(_paper_rows(p), confinings) + [""]
-        out += [f"- {n}" for n in p["notes"]] + [""]
-
-    out += ["## Steps", ""]
-    out += ["1. Analytic start (section 4, steps 1–5): see below; the candidate sets are "
-            + ", ".join(f"`{t['name']}`" for t in doc["trials"] if t["stage"] == "candidates") + "."]
-    for i, st in enumerate(doc["steps"], start=2):
-        out.append(textwrap.fill(f"{i}. **{st['stage']}**: {st['text']}", width=110, subsequent_indent="   "))
-    out.append(f"{len(doc['steps']) + 2}. Stopped: {doc['stop_reason']}.")
+    out = summary_block(doc)
+    out += ["## Solver path", "",
+            "Each iteration moves every lever together (bounded least squares on the log errors, secant "
+            "Jacobian seeded from the SLT relations).", ""]
+    lev, err = _path_rows(doc)
+    out += _table(lev) + [""] + _table(err) + [""]
+    for e in doc.get("events", []):
+        out.append(f"- {e}")
+    for it in doc.get("iterations", []):
+        if it.get("given_up"):
+            out.append(f"- {it['stage']}: given up " + "; ".join(f"{k} ({v})" for k, v in it["given_up"].items()))
+            break
+    if doc.get("fc_over_sigma_t"):
+        out += ["", f"fc/σt: {doc['fc_over_sigma_t']['text']}."]
     out.append("")
+    for fig, title in ((doc.get("tradeoff_figure"), "Trade-off"), (doc.get("figure"), "UCS stress–strain curves")):
+        if fig:
+            out += [f"## {title}", "", f"![{title}]({fig})", ""]
+    if doc.get("paper"):
+        out += paper_section(doc["paper"])
+    if analytic_text:
+        out += ["## Analytic start (section 4, steps 1–5)", "", "```", analytic_text, "```", ""]
+    out += runs_appendix(doc)
+    return "\n".join(out)
 
-    out += ["## Runs", "", "| set | test | status | reused | wall time/s | key | HDF5 | reason |",
-            "|---|---|---|---|---|---|---|---|"]
+
+def paper_section(p: dict) -> list[str]:
+    rows = [["set", "σcn", "τcs", "kk", "E_c", "σt err", "fc err", "E err", "ν err"]]
+    for name in ("set1", "set2", "set3"):
+        r = p["table14"][name]
+        m, e = r["micro"], r["errors"]
+        rows.append([f"paper {name}", fmt_mpa(m["sigma_cn"]), fmt_mpa(m["tau_cs"]), f"{m['kk']:.4g}",
+                     fmt_gpa(m["E_c"])] + ["—" if e.get(q) is None else f"{e[q] * 100:+.1f}%"
+                                           for q in ("sigma_t", "fc", "E", "nu")])
+    return ["## The paper's table 14 (PFC2D)", ""] + _table(rows) + [""] + [f"- {n}" for n in p["notes"]] + [""]
+
+
+def runs_appendix(doc: dict) -> list[str]:
+    s = doc["settings"]
+    out = ["## Appendix: runs", "", f"Runs folder `{s['out']}`; every run is keyed by the hash of its spec and "
+           "is reused by a rerun.", "", "| set | test | status | reused | wall time/s | key | reason |",
+           "|---|---|---|---|---|---|---|"]
     for r in doc["runs"]:
         out.append(f"| {r['set']} | {r['test']} | {r['status']} | {'yes' if r['cached'] else 'no'} | "
-                   f"{r['wall_time']:.1f} | {_code(r['key'])} | {_code(r['path'])} | {r['reason'] or ''} |")
-    out.append("")
-    if doc.get("figure"):
-        out += ["## UCS stress–strain curves", "", f"![UCS curves]({doc['figure']})", ""]
-    if analytic_text:
-        out += ["## Analytic start", "", "```", analytic_text, "```", ""]
-    return "\n".join(out)
+                   f"{r['wall_time']:.1f} | `{r['key']}` | {r['reason'] or ''} |")
+    out += ["", "HDF5 results:", ""] + [f"- `{r['key']}`: `{r['path']}`" for r in doc["runs"] if r.get("path")]
+    return out + [""]

@@ -1,8 +1,9 @@
 """``slt calibrate FILE.yaml``: micro-parameters from lab properties (section 4 of the paper).
 
-Default mode: the analytic sets (lookup tables, eqs. 11-19) are simulated (Brazilian + UCS), adjusted by
-rule until sigma_t, fc and E are within the tolerance, and the final set is checked against the triaxial
-peaks; report.md, report.json and a figure go to ``--report`` (default ``OUT/calibrate/<name>/``).
+Default mode: the analytic sets (lookup tables, eqs. 11-19) are simulated, then the solver moves every
+lever until every lab property (target) is within the tolerance on the mean over the seeds, or what cannot
+be met is given up in priority order; report.md, report.json and figures go to ``--report`` (default
+``OUT/calibrate/<name>/<profile>/``).
 ``--analytic``: tables and equations only, no simulation.
 """
 
@@ -43,6 +44,19 @@ def _tables(inp, file, override):
         raise TableError(f"{where}: {err}") from None
 
 
+def _bond_range(ctx, param, value):
+    if value is None:
+        return None
+    from pydantic import ValidationError
+
+    from ..inputs import Options
+    try:
+        return Options(bond_range=value if value == "auto" else float(value)).bond_range
+    except (ValueError, ValidationError) as err:
+        msg = err.errors()[0]["msg"] if isinstance(err, ValidationError) else "must be 0, auto or a number"
+        raise click.BadParameter(msg) from None
+
+
 def folder_name(name: str) -> str:
     return re.sub(r"[^\w.-]+", "_", name).strip("_") or "calibration"
 
@@ -58,19 +72,23 @@ def folder_name(name: str) -> str:
 @workers_option
 @out_option("Output folder of the runs (shared with run-plan: finished runs are reused).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Folder for report.md, report.json and ucs_curves.png [default: OUT/calibrate/<name>].")
+              help="Folder for report.md, report.json and the figures [default: OUT/calibrate/<name>/<profile>].")
 @timeout_option
 @click.option("--max-iter", type=click.IntRange(0), default=None,
-              help="Adjusted sets simulated at most [default: options.max_iter, else 3].")
+              help="Solver iterations at most [default: options.max_iter, else 8].")
+@click.option("--max-runs", type=click.IntRange(1), default=None,
+              help="Run budget: candidates, iterations, biaxials, seed replicates [default: options.max_runs, else 30].")
+@click.option("--seeds", "n_seeds", type=click.IntRange(1), default=None,
+              help="Packing seeds the final set is run on [default: options.seeds, else 2].")
 @click.option("--tolerance", callback=_tolerance, default=None, metavar="FRACTION|N%",
-              help="Allowed |sim/lab - 1| of sigma_t, fc and E, e.g. 0.1 or 10% [default: options.tolerance].")
-@click.option("--strength-target", type=click.Choice(("sigma_t", "fc", "both")), default=None,
-              help="What sets sigma_cn when adjusting: sigma_t (the paper, eq. 11), fc, or both "
-                   "[default: options.strength_target, else sigma_t].")
+              help="Allowed |sim/lab - 1| of every target, e.g. 0.1 or 10% [default: options.tolerance].")
+@click.option("--bond-range", callback=_bond_range, default=None, metavar="0|auto|GAMMA",
+              help="Bond range gamma: 0, auto (used only when fc/sigma_t is out of reach without it) or a value "
+                   "<= 0.6 [default: options.bond_range, else 0].")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
 def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, out_dir, report_dir, timeout,
-              max_iter, tolerance, strength_target, template_root):
+              max_iter, max_runs, n_seeds, tolerance, bond_range, template_root):
     """Calibrate contact-bond micro-parameters for the rock described in FILE.yaml."""
     from .. import inputs
     from ..calibrate import calibrate as run_calibration
@@ -88,19 +106,25 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
 
     o = inp.options
     settings = V.Settings(profile=profile or o.profile, seed=o.seed if seed is None else seed,
+                          seeds=o.seeds if n_seeds is None else n_seeds,
                           tolerance=o.tolerance if tolerance is None else tolerance,
-                          max_iter=o.max_iter if max_iter is None else max_iter, adjust_kk=o.adjust_kk,
-                          target=strength_target or o.strength_target,
+                          max_iter=o.max_iter if max_iter is None else max_iter,
+                          max_runs=o.max_runs if max_runs is None else max_runs, kk_free=o.adjust_kk,
+                          bond_range=o.bond_range if bond_range is None else bond_range,
                           workers=workers, out=out_dir, timeout=timeout, template_root=template_root,
                           kinds=kinds_of(ctx))
     ensure_folder(out_dir, "--out")
-    report_dir = ensure_folder(report_dir, "--report") if report_dir else out_dir / "calibrate" / folder_name(inp.name)
+    # keyed by profile: a rerun at another profile does not overwrite this one
+    report_dir = (ensure_folder(report_dir, "--report") if report_dir
+                  else out_dir / "calibrate" / folder_name(inp.name) / settings.profile)
     say = (lambda msg: None) if as_json else (lambda msg: click.echo(f"slt: {msg}", err=True))
     held = {}
 
     def verify_step(i, start):
         held["start"] = start
-        return V.verify(i, start, settings, progress=say)
+        for w in start.warnings:  # coefficients read beyond the tables: the loop corrects the start
+            click.echo(f"slt: warning: {w}", err=True)
+        return V.verify(i, start, settings, progress=say, tables=tables)
 
     try:
         doc = run_calibration(inp, tables, verify=verify_step)
@@ -132,6 +156,8 @@ def write_report(doc: dict, report_dir: Path, analytic_text: str) -> dict:
     report_dir.mkdir(parents=True, exist_ok=True)
     png = figure.ucs_curves(doc, report_dir / "ucs_curves.png")
     doc["figure"] = png.name if png else None
+    trade = figure.tradeoff(doc, report_dir / "tradeoff.png")
+    doc["tradeoff_figure"] = trade.name if trade else None
     paths = {"dir": str(report_dir), "md": str(report_dir / "report.md"), "json": str(report_dir / "report.json"),
              "figure": str(png) if png else None}
     doc["report"] = paths
@@ -141,37 +167,24 @@ def write_report(doc: dict, report_dir: Path, analytic_text: str) -> dict:
     return paths
 
 
-def _pct(e) -> str:
-    return "" if e is None else f" ({e * 100:+.1f}%)"
-
-
 def summary(doc: dict) -> str:
-    from ..units import fmt_gpa, fmt_mm, fmt_mpa
+    """The terminal's summary: the verdict, the final set, one line per target, runs, where the report is."""
+    from ..calibrate.markdown import final_set_text, target_rows
     s, c = doc["settings"], doc["counts"]
-    adjusted = sum(1 for t in doc["trials"] if t["stage"] != "candidates")
     state = "converged" if doc["converged"] else "not converged"
-    out = [f"{doc['name']}: calibrated by simulation (profile {s['profile']}, seed {s['seed']}, "
-           f"tolerance {s['tolerance'] * 100:g}%): {state} after {adjusted} adjusted set(s); {doc['stop_reason']}"]
-    if doc.get("diagnosis"):
-        out.append(f"  why: {doc['diagnosis']}")
-    fin = doc.get("final")
-    if fin:
-        m, sim, err, lab = fin["micro"], fin["simulated"], fin["errors"], doc["lab"]
-        out.append(f"  final set {fin['set']}: Rmin {fmt_mm(m['rmin'])}, Rmax/Rmin {m['ratio']:g}, "
-                   f"sigma_cn {fmt_mpa(m['sigma_cn'])}, tau_cs {fmt_mpa(m['tau_cs'])}, kk {m['kk']:.4g}, "
-                   f"E_c {fmt_gpa(m['E_c'])}, mu {m['mu']:g}")
-        parts = []
-        for q, fmt in (("sigma_t", fmt_mpa), ("fc", fmt_mpa), ("E", fmt_gpa)):
-            if q in sim:
-                parts.append(f"{q} {fmt(sim[q])} vs {fmt(lab[q])}{_pct(err.get(q))}")
-        if "nu" in sim:
-            parts.append(f"nu {sim['nu']:.3f} vs {lab['nu']:.3f}{_pct(err.get('nu'))}")
-        out.append("  simulated vs lab: " + ", ".join(parts))
-        for tx in fin["triaxial"]:
-            got = "failed" if tx["sigma1_peak"] is None else fmt_mpa(tx["sigma1_peak"])
-            out.append(f"  triaxial sigma3 {fmt_mpa(tx['confining'])}: sigma1 peak {got} vs "
-                       f"{fmt_mpa(tx['peak_lab'])}{_pct(tx['error'])}")
-    out.append(f"  runs: {c['runs']} ({c['launched']} launched, {c['cached']} reused, {c['failed']} not ok)")
+    seeds = ", ".join(map(str, (doc.get("final") or {}).get("seeds") or [s["seed"]]))
+    out = [f"{doc['name']}: calibrated by simulation (profile {s['profile']}, seeds {seeds}, tolerance "
+           f"{s['tolerance'] * 100:g}%): {state} after {c['iterations']} iteration(s); {doc['stop_reason']}"]
+    for w in doc.get("warnings", []):
+        out.append(f"  warning: {w}")
+    if doc.get("final"):
+        out.append(f"  final set {doc['final']['set']}: {final_set_text(doc['final']['micro'])}")
+        rows = target_rows(doc)
+        width = [max(len(r[i]) for r in rows) for i in range(4)]
+        for r in rows:
+            out.append("  " + "  ".join(x.ljust(w) for x, w in zip(r[:4], width)) + f"  {r[4]}")
+    out.append(f"  runs: {c['runs']} of a budget of {c['budget']} ({c['launched']} launched, {c['cached']} reused, "
+               f"{c['failed']} not ok)")
     for f in doc["failures"]:
         out.append(f"  {f['status']:8s} {f['set']} {f['test']} {f['key']}: {f['reason']} (log {f['log']})")
     r = doc["report"]

@@ -56,6 +56,10 @@ MIN_DISKS = {"smoke": 200, "fast": 1500, "paper": 5000}
 TRANSITS_TO_PEAK = 100.0  # P-wave transits before the estimated peak strain (quasi-static bound)
 SAMPLES_TO_PEAK = 100     # rows of /series up to the estimated peak
 STRAIN_LIMIT = 6.0        # stop at this multiple of the estimated peak strain, whatever happens
+# micro["bond_range"] (gamma): bond every pair with gap <= gamma (R1 + R2) (docs/cbm-on-yade.md, bond range).
+# A micro-parameter the calibration moves; kept in the spec only when > 0, so runs made at gamma 0 keep
+# their keys.  It becomes the scene's bond_gap, which is part of every run's key.
+BOND_RANGE_LIMIT = 2.0
 K_E_ESTIMATE = 1.5        # table 9 (ratio 1.67): E ~ E_c * RR * K_E
 
 
@@ -66,6 +70,7 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
     if profile not in PROFILES:
         raise InputError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     micro = dict(micro or {})
+    bond_range = float(micro.pop("bond_range", 0.0))
     loading = dict(loading or {})
     numerics = dict(numerics or {})
     for given, defaults, what in ((micro, MICRO_DEFAULTS, "micro-parameter"),
@@ -82,6 +87,10 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
         "loading": {k: float(loading.get(k, v)) for k, v in LOADING_DEFAULTS.items()},
         "numerics": {k: float(numerics.get(k, v)) for k, v in NUMERICS_DEFAULTS.items()},
     }
+    if not 0.0 <= bond_range <= BOND_RANGE_LIMIT:
+        raise InputError(f"micro.bond_range must be within [0, {BOND_RANGE_LIMIT:g}], got {bond_range!r}")
+    if bond_range > 0:
+        spec["micro"]["bond_range"] = bond_range
     if spec["loading"]["aspect"] == 0.0:
         spec["loading"]["aspect"] = test.aspect
     _check(spec)
@@ -231,7 +240,7 @@ def scene_values(spec: dict, kinds=KINDS) -> dict:
         "wave_speed": rate["wave_speed"],
         "transit_time": rate["transit_time"],
         "transits_to_peak": TRANSITS_TO_PEAK,
-        "bond_gap": eq.BOND_GAP,
+        "bond_gap": m.get("bond_range", eq.BOND_GAP),
         "locked_stress": eq.LOCKED_STRESS,
         "grip": 2.0 * m["rmin"] * m["ratio"],   # tension grips: disks within one Rmax-diameter of an edge
         "strain_limit": STRAIN_LIMIT * rate["eps_peak_est"],

@@ -1,0 +1,230 @@
+"""The calibration's levers (micro-parameters the solver moves) and its targets (lab properties to meet).
+
+Each lever is tied to its target through an SLT relation, which seeds the solver's Jacobian of the log
+errors ln(sim/lab) with respect to the levers (log units, except the bond range):
+
+  E_c            <-> E          eq. 16, E proportional to E_c; kk enters through e_U + f_U/(kk + g_U)
+  kk             <-> nu         eq. 19, nu = (kk - 1)/(h_U kk + 1); also moves E (eq. 16) and fc (eqs. 12/13)
+  sigma_cn       <-> sigma_t    eq. 11 (sigma_t proportional to sigma_cn), fc (eqs. 12/13)
+  strength_ratio <-> fc/sigma_t tau_cs/sigma_cn, free within STRENGTH_RATIO: table 7's fc = a sigma_cn + b tau_cs
+  mu             <-> triaxial   eq. 26 (tan phi of plan H) through N_phi = tan^2(45 + phi/2)
+  bond_range     <-> fc/sigma_t gamma (beyond the paper): bond pairs with gap <= gamma (R1 + R2); seeded
+                               from the measured probe (docs/cbm-on-yade.md), no SLT relation
+
+Pure functions; SI units.  ``solver.py`` moves the levers, ``verify.py`` simulates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..inputs import BOND_RANGE_MAX
+
+STRENGTH_RATIO = (0.5, 4.0)  # tau_cs/sigma_cn the solver may use (table 7 spans 0.25-14; plans C, D use 0.5-2)
+# d ln(property)/d gamma, mean slope over gamma 0-0.6 at smoke (fc-over-sigma-t-probe.md, tau_cs 40 MPa):
+# sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa; nu not measured there (a guess
+# from the moment-bond rows, 0.265 -> 0.348 at gamma 0.4), the solver's secant updates correct it.
+GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": 0.5}
+
+
+@dataclass(frozen=True)
+class Lever:
+    name: str
+    log: bool          # moved in ln units (positive quantities) or linearly (bond range)
+    lo: float          # bounds, natural units (None-free: the start decides for wide ones)
+    hi: float
+    step: float        # largest move in one iteration, in the lever's units (ln or linear)
+    tied_to: str       # what it mainly moves, for the report
+
+    def to_x(self, v: float) -> float:
+        return math.log(v) if self.log else float(v)
+
+    def from_x(self, x: float) -> float:
+        return math.exp(x) if self.log else float(x)
+
+
+def levers(start: dict, *, triaxial: bool, kk_free: bool = True, bond_range: bool = False) -> list[Lever]:
+    """The active levers for a start micro set: strength scale and ratio, E_c, kk, mu, bond range."""
+    out = [
+        Lever("sigma_cn", True, start["sigma_cn"] / 20, start["sigma_cn"] * 20, math.log(3), "sigma_t, fc (eqs. 11-13)"),
+        Lever("strength_ratio", True, *STRENGTH_RATIO, math.log(2), "fc/sigma_t (table 7)"),
+        Lever("E_c", True, start["E_c"] / 20, start["E_c"] * 20, math.log(2), "E (eq. 16)"),
+    ]
+    if kk_free:
+        out.append(Lever("kk", True, 1.05, 8.0, math.log(1.5), "nu (eq. 19)"))
+    if triaxial:
+        out.append(Lever("mu", True, 0.1, 5.0, math.log(2), "triaxial peaks (eq. 26)"))
+    if bond_range:
+        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.3, "fc/sigma_t (bond range)"))
+    return out
+
+
+def lever_value(micro: dict, name: str) -> float:
+    if name == "strength_ratio":
+        return micro["tau_cs"] / micro["sigma_cn"]
+    return micro.get(name, 0.0) if name == "bond_range" else micro[name]
+
+
+def to_x(micro: dict, active: list[Lever]) -> np.ndarray:
+    return np.array([lv.to_x(lever_value(micro, lv.name)) for lv in active])
+
+
+def to_micro(x: np.ndarray, active: list[Lever], base: dict) -> dict:
+    """The micro set at lever values ``x`` (levers not active keep ``base``'s values), rounded."""
+    m = dict(base)
+    vals = {lv.name: lv.from_x(xi) for lv, xi in zip(active, x)}
+    ratio = vals.get("strength_ratio", base["tau_cs"] / base["sigma_cn"])
+    for name, v in vals.items():
+        if name not in ("strength_ratio",):
+            m[name] = v
+    m["tau_cs"] = m["sigma_cn"] * ratio
+    for k in ("sigma_cn", "tau_cs", "E_c", "kk", "mu"):
+        m[k] = round_sig(m[k])
+    if "bond_range" in m:
+        m["bond_range"] = round(m["bond_range"], 4)
+    return m
+
+
+def round_sig(x: float, digits: int = 5) -> float:
+    """Round to significant digits: keys and reports stay readable and stable between reruns."""
+    if x == 0 or not math.isfinite(x):
+        return x
+    return round(x, digits - 1 - int(math.floor(math.log10(abs(x)))))
+
+
+# --- targets --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Target:
+    name: str            # sigma_t, fc, E, nu, triaxial@<sigma3 in MPa>MPa
+    kind: str            # the priority class: sigma_t, fc, E, nu, triaxial
+    lab: float           # SI
+    confining: float = 0.0
+
+    def error(self, simulated: float) -> float:
+        return simulated / self.lab - 1.0
+
+    def residual(self, simulated: float) -> float:
+        """ln(sim/lab), floored so a zero nu stays finite."""
+        floor = 1e-3 if self.kind == "nu" else 1e-30
+        return math.log(max(simulated, floor) / max(self.lab, floor))
+
+
+def triaxial_name(confining: float) -> str:
+    return f"triaxial@{confining / 1e6:g}MPa"
+
+
+def targets(lab: dict, names: tuple[str, ...]) -> list[Target]:
+    """Target objects in priority order (``names`` as ``CalibrationInput.target_names`` gives them)."""
+    out = []
+    for kind in names:
+        if kind == "triaxial":
+            out += [Target(triaxial_name(t["confining"]), "triaxial", t["peak"], t["confining"])
+                    for t in lab["triaxial"]]
+        else:
+            out.append(Target(kind, kind, lab[kind]))
+    return out
+
+
+# --- the Jacobian seeded from the SLT relations -----------------------------------------------------
+
+def fc_ratio_slope(r: float, tables=None) -> float:
+    """d ln fc / d ln(tau_cs/sigma_cn) at a fixed sigma_cn: b r/(a + b r) of table 7's bin holding r.
+
+    Between the bins: 1 in the shear regime (r < 0.9, fc proportional to tau_cs), 0 in the tensile one
+    (r > 1.3), linear in between.
+    """
+    if tables is not None:
+        try:
+            a = tables.lookup("a_fc", strength_ratio=r).value
+            b = tables.lookup("b_fc", strength_ratio=r).value
+            return max(0.0, min(1.0, b * r / (a + b * r)))
+        except Exception:  # noqa: BLE001 - no bin at r: the fallback below
+            pass
+    return min(1.0, max(0.0, (1.3 - r) / 0.4))
+
+
+def _fc_kk_slope(micro: dict, c: dict, w_shear: float) -> float:
+    kk = micro["kk"]
+    tensile = shear = 0.0
+    if {"a_U", "b_U"} <= set(c) and kk > 1:
+        tensile = -c["b_U"] * kk / ((kk - 1) ** 2 * (c["a_U"] + c["b_U"] / (kk - 1)))
+    if {"c_U", "d_U"} <= set(c):
+        shear = c["d_U"] * kk / (c["c_U"] + c["d_U"] * (kk + 1))
+    return w_shear * shear + (1 - w_shear) * tensile
+
+
+def _e_kk_slope(micro: dict, c: dict) -> float:
+    if not {"e_U", "f_U", "g_U"} <= set(c):
+        return 0.0
+    kk = micro["kk"]
+    return -c["f_U"] * kk / ((kk + c["g_U"]) ** 2 * (c["e_U"] + c["f_U"] / (kk + c["g_U"])))
+
+
+def _nu_kk_slope(micro: dict, c: dict) -> float:
+    kk, h = micro["kk"], c.get("h_U", 1.9)
+    return kk / (kk - 1) - h * kk / (h * kk + 1) if kk > 1 else 1.0
+
+
+MU_SLOPE_FLOOR = 0.3  # |d ln N_phi/d ln mu| seeded at least this (see n_phi)
+
+
+def n_phi(micro: dict, c: dict) -> tuple[float, float]:
+    """(N_phi, d ln N_phi / d ln mu) from eq. 26, tan phi = b_s (1 - c_s/(mu + d_s)).
+
+    Table 13's fits (R^2 0.64-0.72) make mu nearly inert near 1.7 (d ln N_phi/d ln mu ~ 0.05): seeded as
+    such, mu would never move and the secant updates never learn its real effect, so the slope is floored
+    at MU_SLOPE_FLOOR with eq. 26's sign.
+    """
+    mu = micro["mu"]
+    b, cs, d = c.get("b_s", 0.66), c.get("c_s", 0.11), c.get("d_s", 0.42)
+    t = max(1e-3, b * (1 - cs / (mu + d)))
+    n = (math.sqrt(1 + t * t) + t) ** 2
+    slope = 2 / math.sqrt(1 + t * t) * b * cs * mu / (mu + d) ** 2
+    return n, math.copysign(max(abs(slope), MU_SLOPE_FLOOR), slope if slope else 1.0)
+
+
+def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: dict,
+                  tables=None) -> np.ndarray:
+    """d ln(property)/d lever at ``micro`` from eqs. 11-13, 16, 19, 26, table 7 and the bond-range probe."""
+    r = micro["tau_cs"] / micro["sigma_cn"]
+    s_r = fc_ratio_slope(r, tables)
+    rows = {
+        "sigma_t": {"sigma_cn": 1.0, "bond_range": GAMMA_SLOPES["sigma_t"]},
+        "fc": {"sigma_cn": 1.0, "strength_ratio": s_r, "kk": _fc_kk_slope(micro, coefs, s_r),
+               "bond_range": GAMMA_SLOPES["fc"]},
+        "E": {"E_c": 1.0, "kk": _e_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["E"]},
+        "nu": {"kk": _nu_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["nu"]},
+    }
+    n, dn = n_phi(micro, coefs)
+    J = np.zeros((len(tgts), len(active)))
+    for i, t in enumerate(tgts):
+        if t.kind == "triaxial":
+            # sigma1 = fc + sigma3 N_phi: the fc share moves like fc, the confined share with N_phi (mu)
+            share = max(0.3, 1.0 - t.confining * n / t.lab)
+            row = {k: share * v for k, v in rows["fc"].items()}
+            row["mu"] = (1.0 - share) * dn
+        else:
+            row = rows[t.kind]
+        for j, lv in enumerate(active):
+            J[i, j] = row.get(lv.name, 0.0)
+    return J
+
+
+# Plausible ranges of the main entries; a secant update from noisy runs is clipped to them.
+J_LIMITS = {("sigma_t", "sigma_cn"): (0.3, 1.5), ("fc", "sigma_cn"): (0.1, 1.5), ("E", "E_c"): (0.5, 1.5),
+            ("nu", "kk"): (0.1, 4.0)}
+J_ABS = 4.0  # any other entry: |d ln y/d lever| <= 4
+
+
+def clip_jacobian(J: np.ndarray, tgts: list[Target], active: list[Lever]) -> np.ndarray:
+    J = np.clip(J, -J_ABS, J_ABS)
+    for i, t in enumerate(tgts):
+        for j, lv in enumerate(active):
+            lim = J_LIMITS.get((t.kind, lv.name))
+            if lim:
+                J[i, j] = min(max(J[i, j], lim[0]), lim[1])
+    return J

@@ -1,0 +1,142 @@
+"""The simulate-and-solve loop: candidates, solver iterations, seed replicates, within a run budget.
+
+``run_loop`` drives a ``solver.Solver`` with an ``evaluate`` callback that simulates one micro set on some
+packing seeds and returns a ``solver.Point`` (``verify.py`` runs YADE; the tests use synthetic models).
+The loop is deterministic given the results, so a rerun over cached runs retraces the same sets.
+
+Budget: ``cost(full, n_seeds)`` is the number of runs one evaluation needs (``full``: with the biaxial
+tests); an iteration starts only when it and the final set's seed replicates still fit in ``budget``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .levers import levers, seed_jacobian, targets, to_micro
+from .solver import Point, Proposal, Solver, Stop
+
+
+@dataclass
+class LoopResult:
+    final: Point | None
+    converged: bool
+    stop_reason: str
+    iterations: int
+    runs: int
+    log: list = field(default_factory=list)   # one dict per stage/iteration (the levers' path)
+
+
+Evaluate = Callable[..., Point]  # evaluate(name, micro, *, base, seeds, full) -> Point
+
+
+def _met(solver: Solver, p: Point) -> bool:
+    return solver.complete(p) and all(abs(t.error(p.values[t.name])) <= solver.tol for t in solver.targets)
+
+
+def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dict]], *, seeds: tuple,
+             max_iter: int, budget: int, cost: Callable[[bool, int], int],
+             progress: Callable[[str], None] = lambda m: None) -> LoopResult:
+    used = 0
+    log: list = []
+    first = seeds[:1]
+    for name, micro in candidates:
+        solver.add(evaluate(name, micro, base=None, seeds=first, full=False))
+        used += cost(False, 1)
+    best = solver.best()
+    log.append({"stage": "candidates", "sets": [n for n, _ in candidates], "best": best and best.name})
+    now, n, stop = first, 0, None
+    replicate_cost = cost(True, len(seeds) - 1)
+    while stop is None:
+        prop = solver.propose()
+        if isinstance(prop, Stop):
+            b = solver.best()
+            if b is not None and not solver.complete(b) and used + cost(True, 1) - cost(False, 1) <= budget:
+                # the stop was judged without some targets (the biaxial tests of a candidate): run them
+                progress(f"{b.name}: running its biaxial tests before deciding")
+                used += cost(True, 1) - cost(False, 1)
+                _refresh(solver, b, evaluate(b.name, b.micro, base=b.base, seeds=b.seeds or first, full=True))
+                log.append({"stage": "complete", "set": b.name})
+                continue
+            fin = solver.final()
+            if prop.reason.startswith("converged") and fin is not None and len(fin.seeds) < len(seeds):
+                progress(f"{fin.name} meets every target on seed {fin.seeds[0]}: replicating on seeds "
+                         f"{', '.join(map(str, seeds[len(fin.seeds):]))}")
+                used += _replicate(solver, evaluate, fin, seeds, cost)
+                log.append({"stage": "replicate", "set": fin.name, "seeds": list(seeds)})
+                now = seeds  # from here on every set runs on every seed: the tolerance is judged on the mean
+                continue
+            stop = prop.reason
+            log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
+            break
+        step_cost = cost(True, len(now)) + (0 if len(now) == len(seeds) else replicate_cost)
+        if n >= max_iter:
+            stop = f"max_iter ({max_iter}) iterations without meeting every target"
+        elif used + step_cost > budget:
+            stop = f"run budget ({budget}) reached: {used} runs used, the next iteration needs {step_cost}"
+        if stop:
+            log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
+            break
+        n += 1
+        micro = to_micro(prop.x, solver.levers, prop.base.micro)
+        progress(_describe(f"iteration {n}", micro, prop))
+        p = evaluate(f"iter{n}", micro, base=prop.base.name, seeds=now, full=True)
+        used += cost(True, len(now))
+        solver.add(p)
+        log.append({"stage": f"iteration {n}", "set": p.name, "from": prop.base.name, "micro": micro,
+                    "failed": p.failed, "radius": solver.radius,
+                    "predicted": prop.predicted, **_analysis(prop.analysis)})
+    fin = solver.final()
+    if fin is not None and not solver.complete(fin):  # e.g. max_iter 0: the biaxial tests still belong to it
+        used += cost(True, 1) - cost(False, 1)
+        _refresh(solver, fin, evaluate(fin.name, fin.micro, base=fin.base, seeds=fin.seeds or first, full=True))
+    if fin is not None and not fin.failed and len(fin.seeds) < len(seeds):
+        used += _replicate(solver, evaluate, fin, seeds, cost)
+        log.append({"stage": "replicate", "set": fin.name, "seeds": list(seeds)})
+    fin = solver.final()
+    converged = fin is not None and _met(solver, fin)
+    if converged:
+        stop = "converged: every target within the tolerance" + (
+            f" on the mean of seeds {', '.join(map(str, fin.seeds))}" if len(fin.seeds) > 1 else "")
+    return LoopResult(fin, converged, stop, n, used, log)
+
+
+def _replicate(solver: Solver, evaluate: Evaluate, p: Point, seeds: tuple, cost) -> int:
+    extra = len(seeds) - len(p.seeds)
+    _refresh(solver, p, evaluate(p.name, p.micro, base=p.base, seeds=seeds, full=True))
+    return cost(True, extra)
+
+
+def _refresh(solver: Solver, p: Point, q: Point) -> None:
+    """Replace ``p``'s results by ``q``'s (more tests or more seeds of the same set)."""
+    p.values, p.spread, p.seeds, p.failed = q.values, q.spread, q.seeds, q.failed
+
+
+def _analysis(an) -> dict:
+    if an is None:
+        return {}
+    out = {"given_up": dict(an.given_up)}
+    if an.bond_range_freed:
+        out["bond_range_freed"] = an.bond_range_freed
+    return out
+
+
+def _describe(what: str, micro: dict, prop: Proposal) -> str:
+    g = f", gamma {micro['bond_range']:.3g}" if micro.get("bond_range") else ""
+    return (f"{what} from {prop.base.name}: sigma_cn {micro['sigma_cn'] / 1e6:.2f} MPa, "
+            f"tau_cs {micro['tau_cs'] / 1e6:.2f} MPa, E_c {micro['E_c'] / 1e9:.3f} GPa, kk {micro['kk']:.3g}, "
+            f"mu {micro['mu']:.3g}{g}")
+
+
+def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tolerance: float, *,
+                bond_range, kk_free: bool = True, tables=None) -> Solver:
+    """The solver for one calibration: targets in priority order, levers, the SLT-seeded Jacobian.
+
+    ``bond_range``: 0 or a value (held fixed), or "auto" (a lever, frozen at 0 until sigma_t or fc is
+    out of reach without it).
+    """
+    tgts = targets(lab, names)
+    auto = bond_range == "auto"
+    active = levers(start, triaxial=any(t.kind == "triaxial" for t in tgts), kk_free=kk_free, bond_range=auto)
+    J0 = seed_jacobian(start, tgts, active, coefs, tables)
+    return Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto else set())

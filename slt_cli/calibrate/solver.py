@@ -1,0 +1,287 @@
+"""The calibration solver: bounded least squares on the log errors with a secant (Broyden) Jacobian.
+
+Every simulated set is a ``Point``: its levers ``x`` (``levers.py``) and the simulated value of each
+target.  The residual of a target is ln(sim/lab).  Each iteration:
+
+  1. base = the best point so far (``merit``; a target not simulated at a point is predicted from the
+     nearest point that has it, through the Jacobian);
+  2. reach analysis: the bounded least-squares problem over the levers' whole ranges says which targets
+     the linearised model can meet together.  When some cannot, the lowest-priority one among those that
+     miss is given up (weight ``W_GIVEN_UP``) and the analysis repeats.  With ``bond_range: auto`` the
+     bond range is freed only when sigma_t or fc is given up with it held at 0;
+  3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
+     Tikhonov term so levers without effect stay put.
+
+Before each step the Jacobian is refitted from every run so far (``update_jacobian``: a multi-secant,
+least-change generalisation of Broyden's update, with the SLT seed as the prior); ``add`` adapts the trust
+radius (halved after a failed or worse point, grown after a better one).  Given-up
+targets only break ties in ``final``: they never make another target's best set lose.
+
+Pure (numpy and scipy); ``verify.py`` simulates the points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import lsq_linear
+
+from .levers import Lever, Target, clip_jacobian
+
+W_GIVEN_UP = 0.1     # weight of a given-up target: the spare levers still reduce its error
+REG = 0.02           # Tikhonov weight on each lever move (lever units)
+MIN_STEP = 0.01      # a step whose largest move is below this cannot change the result measurably
+SAME_POINT = 0.005   # two points closer than this in every lever are the same simulation
+MIN_SECANT = 1e-3    # |dx| below which a secant pair is noise
+PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
+
+
+@dataclass
+class Point:
+    name: str
+    micro: dict
+    x: np.ndarray
+    values: dict                      # target name -> simulated value (mean over seeds), SI
+    base: str | None = None           # the point it was proposed from
+    failed: str | None = None         # why it could not be evaluated
+    spread: dict = field(default_factory=dict)   # target name -> half the range over seeds
+    seeds: tuple = ()
+
+    def residual(self, t: Target) -> float | None:
+        v = self.values.get(t.name)
+        return None if v is None or not math.isfinite(v) or v <= 0 and t.kind != "nu" else t.residual(v)
+
+
+@dataclass
+class Analysis:
+    given_up: dict                    # target name -> why
+    predicted: dict                   # target name -> predicted ln error at the full-range optimum
+    bond_range_freed: str | None = None
+
+
+@dataclass
+class Proposal:
+    x: np.ndarray
+    base: Point
+    analysis: Analysis
+    predicted: dict                   # target name -> predicted ln error after this step
+
+
+@dataclass
+class Stop:
+    reason: str
+    analysis: Analysis | None = None
+
+
+class Solver:
+    def __init__(self, tgts: list[Target], active: list[Lever], J0: np.ndarray, tolerance: float,
+                 frozen: set[str] | None = None):
+        self.targets, self.levers = tgts, active
+        self.J0 = np.array(J0, dtype=float)  # the SLT-seeded prior
+        self.J = self.J0.copy()
+        self.tol = tolerance
+        self.tol_r = math.log1p(tolerance)
+        self.frozen = set(frozen or ())   # lever names held at their value (bond range before auto frees it)
+        self.points: list[Point] = []
+        self.radius = 1.0
+        self.given_up: dict = {}
+        self.events: list[str] = []
+
+    # -- bookkeeping -----------------------------------------------------------------------------
+    def point(self, name: str) -> Point | None:
+        return next((p for p in self.points if p.name == name), None)
+
+    def add(self, p: Point) -> None:
+        base = self.point(p.base) if p.base else None
+        self.points.append(p)
+        if p.failed:
+            self.radius *= 0.5
+            return
+        if base is None or base.failed:
+            return
+        worse = self.merit(p) > self.merit(base)
+        self.radius = max(0.125, self.radius * 0.5) if worse else min(1.0, self.radius * 1.5)
+
+    def update_jacobian(self, base: Point) -> None:
+        """Multi-secant update: each row is the least-change fit to every point's difference from ``base``.
+
+        Row i minimises PRIOR^2 |j - j0|^2 + sum_k w_k (dr_k - j . dx_k)^2 over the points k (dx_k, dr_k:
+        their lever and residual differences from ``base``; w_k = 1/(1 + |dx_k|^2), nearer points count
+        more).  With one point this is Broyden's rank-one update of the prior; with several it uses every
+        run so far, which matters when each one costs minutes.  The prior j0 is the SLT-seeded Jacobian,
+        so a lever the runs never moved keeps its SLT slope.  Clipped to plausible ranges.
+        """
+        J = self.J0.copy()
+        others = [q for q in self.points if q is not base and not q.failed]
+        for i, t in enumerate(self.targets):
+            rb = base.residual(t)
+            pairs = [(q.x - base.x, q.residual(t) - rb) for q in others if rb is not None and q.residual(t) is not None]
+            pairs = [(dx, dr) for dx, dr in pairs if float(dx @ dx) >= MIN_SECANT ** 2]
+            if not pairs:
+                continue
+            n = len(self.levers)
+            A = PRIOR ** 2 * np.eye(n)
+            b = PRIOR ** 2 * self.J0[i]
+            for dx, dr in pairs:
+                w = 1.0 / (1.0 + float(dx @ dx))
+                A += w * np.outer(dx, dx)
+                b += w * dr * dx
+            J[i] = np.linalg.solve(A, b)
+        self.J = clip_jacobian(J, self.targets, self.levers)
+
+    # -- residuals and merit -----------------------------------------------------------------------
+    def residuals(self, p: Point, predict: bool = True) -> np.ndarray:
+        """ln errors at ``p``; a target not simulated there is predicted from the nearest point that has it."""
+        out = np.full(len(self.targets), np.nan)
+        for i, t in enumerate(self.targets):
+            r = p.residual(t)
+            if r is None and predict:
+                have = [q for q in self.points if not q.failed and q.residual(t) is not None]
+                if have:
+                    q = min(have, key=lambda q: float(np.abs(q.x - p.x).max()))
+                    r = q.residual(t) + float(self.J[i] @ (p.x - q.x))
+            out[i] = np.nan if r is None else r
+        return out
+
+    def weights(self, given_up: dict | None = None) -> np.ndarray:
+        g = self.given_up if given_up is None else given_up
+        return np.array([W_GIVEN_UP if t.name in g else 1.0 for t in self.targets])
+
+    def merit(self, p: Point) -> float:
+        if p.failed:
+            return math.inf
+        r = self.residuals(p)
+        w = self.weights()
+        ok = ~np.isnan(r)
+        return float(np.sum((w[ok] * r[ok]) ** 2)) if ok.any() else math.inf
+
+    def best(self) -> Point | None:
+        ok = [p for p in self.points if not p.failed]
+        return min(ok, key=self.merit) if ok else None
+
+    # -- the linear problems -------------------------------------------------------------------------
+    def _solve(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, free: list[int]) -> np.ndarray:
+        dx = np.zeros(len(self.levers))
+        rows = ~np.isnan(r)
+        if not free or not rows.any():
+            return dx
+        lo, hi = [], []
+        for j in free:
+            lv = self.levers[j]
+            a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
+            if trust:
+                s = lv.step * self.radius
+                a, b = max(a, -s), min(b, s)
+            if b - a < 1e-12:
+                b = a + 1e-12
+            lo.append(a)
+            hi.append(b)
+        A = w[rows, None] * self.J[np.ix_(rows, free)]
+        rhs = -w[rows] * r[rows]
+        A = np.vstack([A, REG * np.eye(len(free))])
+        rhs = np.concatenate([rhs, np.zeros(len(free))])
+        sol = lsq_linear(A, rhs, bounds=(np.array(lo), np.array(hi)), method="bvls")
+        dx[free] = sol.x
+        return dx
+
+    def _free(self) -> list[int]:
+        return [j for j, lv in enumerate(self.levers) if lv.name not in self.frozen]
+
+    def analyse(self, base: Point) -> Analysis:
+        """Which targets the levers can meet together (linearised at ``base``, whole lever ranges)."""
+        r = self.residuals(base)
+        freed = None
+        given = self._give_up(base, r)
+        if "bond_range" in self.frozen and any(k in given for k in ("sigma_t", "fc")):
+            t_out = next(k for k in ("sigma_t", "fc") if k in given)
+            freed = f"bond range freed: {t_out} is out of reach at gamma = 0 ({given[t_out]})"
+            self.frozen.discard("bond_range")
+            self.events.append(freed)
+            given = self._give_up(base, r)
+        dx = self._solve(base.x, r, self.weights(given), False, self._free())
+        pred = r + self.J @ dx
+        return Analysis(given, {t.name: float(pred[i]) for i, t in enumerate(self.targets)
+                                if not math.isnan(pred[i])}, freed)
+
+    def _give_up(self, base: Point, r: np.ndarray) -> dict:
+        given: dict = {}
+        for _ in range(len(self.targets)):
+            dx = self._solve(base.x, r, self.weights(given), False, self._free())
+            pred = r + self.J @ dx
+            miss = [i for i, t in enumerate(self.targets)
+                    if t.name not in given and not math.isnan(pred[i]) and abs(pred[i]) > self.tol_r]
+            if not miss:
+                break
+            i = max(miss)  # targets are in priority order: the last one that misses goes first
+            kept = [t.name for t in self.targets if t.name not in given and t.name != self.targets[i].name]
+            given[self.targets[i].name] = (
+                f"predicted {math.expm1(pred[i]):+.0%} at best over the levers' ranges while "
+                f"{', '.join(kept) or 'nothing else'} {'is' if len(kept) == 1 else 'are'} met")
+        return given
+
+    # -- one iteration ---------------------------------------------------------------------------------
+    def propose(self) -> Proposal | Stop:
+        base = self.best()
+        if base is None:
+            return Stop("no set could be evaluated")
+        r = self.residuals(base, predict=False)
+        if not np.isnan(r).any() and np.all(np.abs(np.expm1(r)) <= self.tol):
+            return Stop("converged: every target within the tolerance")
+        for _ in range(2):  # what is given up changes the merit, so possibly the base: settle both
+            self.update_jacobian(base)
+            an = self.analyse(base)
+            self.given_up = an.given_up
+            again = self.best()
+            if again is base:
+                break
+            base = again
+        dx = self._solve(base.x, self.residuals(base), self.weights(), True, self._free())
+        if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
+            kept = [t.name for t in self.targets if t.name not in self.given_up]
+            return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "
+                        f"kept: {', '.join(kept)})", an)
+        x = base.x + dx
+        for p in self.points:
+            if np.abs(p.x - x).max() < min(SAME_POINT, self.tol_r / 8):
+                return Stop(f"the step leads back to {p.name}: nothing left to gain", an)
+        pred = self.residuals(base) + self.J @ dx
+        return Proposal(x, base, an, {t.name: float(pred[i]) for i, t in enumerate(self.targets)
+                                      if not math.isnan(pred[i])})
+
+    def ratio_reach(self, num: str, den: str, p: Point) -> tuple[float, float] | None:
+        """The range of num/den (e.g. fc/sigma_t) the linearised model reaches from ``p`` over the free
+        levers' whole ranges; None when ``p`` lacks either."""
+        names = [t.name for t in self.targets]
+        if num not in names or den not in names or not (p.values.get(num) and p.values.get(den)):
+            return None
+        i, k = names.index(num), names.index(den)
+        d = self.J[i] - self.J[k]
+        lo = hi = math.log(p.values[num] / p.values[den])
+        for j in self._free():
+            lv = self.levers[j]
+            a, b = d[j] * (lv.to_x(lv.lo) - p.x[j]), d[j] * (lv.to_x(lv.hi) - p.x[j])
+            lo, hi = lo + min(a, b), hi + max(a, b)
+        return math.exp(lo), math.exp(hi)
+
+    # -- the answer --------------------------------------------------------------------------------------
+    def complete(self, p: Point) -> bool:
+        return not p.failed and all(p.residual(t) is not None for t in self.targets)
+
+    def final(self) -> Point | None:
+        """The set to report: the kept targets decide (worst excess over the tolerance), given-up targets
+        break ties only, so a given-up target never makes another target's best set lose."""
+        pool = [p for p in self.points if self.complete(p)] or [p for p in self.points if not p.failed]
+        if not pool:
+            return None
+
+        def key(p: Point):
+            r = self.residuals(p)
+            excess = [max(0.0, abs(math.expm1(r[i])) - self.tol) for i, t in enumerate(self.targets)
+                      if t.name not in self.given_up and not math.isnan(r[i])]
+            given = [abs(r[i]) for i, t in enumerate(self.targets)
+                     if t.name in self.given_up and not math.isnan(r[i])]
+            return (max(excess, default=0.0), sum(given), self.merit(p))
+
+        return min(pool, key=key)

@@ -1,0 +1,129 @@
+"""The report object of a calibration by simulation (report.json, ``--json``): per target lab, simulated,
+error, met and why; the final set with its spread over seeds; the levers' path; every run.  SI units."""
+
+from __future__ import annotations
+
+from .. import __version__
+from .levers import lever_value
+
+
+def _pct(x: float) -> str:
+    return f"{x * 100:+.0f}%"
+
+
+def fc_over_sigma_t(v, best) -> dict | None:
+    """What the model's fc/sigma_t is, as measured over the sets simulated and as the levers reach it."""
+    seen = [(p.name, p.micro["tau_cs"] / p.micro["sigma_cn"], p.micro.get("bond_range", 0.0),
+             p.values["fc"] / p.values["sigma_t"])
+            for p in v.solver.points if not p.failed and p.values.get("fc") and p.values.get("sigma_t")]
+    if not seen:
+        return None
+    lab = v.lab["fc"] / v.lab["sigma_t"]
+    reach = v.solver.ratio_reach("fc", "sigma_t", best) if best is not None else None
+    vals = [x[3] for x in seen]
+    ratios = sorted({round(x[1], 3) for x in seen})
+    gammas = sorted({round(x[2], 3) for x in seen})
+    text = (f"the model's fc/sigma_t is {min(vals):.3g}-{max(vals):.3g} as simulated (tau_cs/sigma_cn "
+            f"{min(ratios):.3g}-{max(ratios):.3g}, bond range {min(gammas):.3g}-{max(gammas):.3g}); the lab's is "
+            f"{lab:.3g}")
+    if reach:
+        text += f"; the levers' whole ranges reach {reach[0]:.3g}-{reach[1]:.3g} (linearised at {best.name})"
+    return {"lab": lab, "simulated": [{"set": n, "strength_ratio": r, "bond_range": g, "fc_over_sigma_t": q}
+                                      for n, r, g, q in seen],
+            "measured_range": [min(vals), max(vals)], "reach": list(reach) if reach else None, "text": text}
+
+
+def _why(t, err, met, v, res, diag) -> str:
+    tol = v.s.tolerance
+    if err is None:
+        return "not simulated (a run failed; see failures)"
+    if met:
+        return f"within ±{tol * 100:g}%"
+    given = v.solver.given_up.get(t.name)
+    if given:
+        extra = f"; {diag['text']}" if diag and t.kind in ("sigma_t", "fc") else ""
+        return f"out of reach, given up (priority {', '.join(v.inp.options.priority)}): {given}{extra}"
+    return f"missed by {_pct(err)}: {res.stop_reason}"
+
+
+def targets_table(v, res, diag) -> dict:
+    fin = res.final
+    out = {}
+    for t in v.solver.targets:
+        sim = fin.values.get(t.name) if fin is not None else None
+        err = None if sim is None else t.error(sim)
+        met = err is not None and abs(err) <= v.s.tolerance
+        out[t.name] = {"kind": t.kind, "lab": t.lab, "simulated": sim, "error": err, "met": met,
+                       "spread": None if fin is None else fin.spread.get(t.name),
+                       "given_up": t.name in v.solver.given_up, "why": _why(t, err, met, v, res, diag)}
+    return out
+
+
+def _final(v, res) -> dict | None:
+    p = res.final
+    if p is None:
+        return None
+    sim = {q: p.values[q] for q in ("sigma_t", "fc", "E", "nu") if q in p.values}
+    lab = v.lab
+    tri = []
+    for t in v.solver.targets:
+        if t.kind == "triaxial":
+            peak = p.values.get(t.name)
+            tri.append({"confining": t.confining, "peak_lab": t.lab, "sigma1_peak": peak,
+                        "error": None if peak is None else peak / t.lab - 1.0, "spread": p.spread.get(t.name),
+                        "run": t.name.replace("triaxial", "biaxial")})
+    micro = dict(p.micro)
+    micro.setdefault("bond_range", 0.0)
+    return {"set": p.name, "micro": micro, "simulated": sim,
+            "errors": {q: sim[q] / lab[q] - 1.0 for q in sim if lab.get(q)},
+            "spread": dict(p.spread), "seeds": list(p.seeds),
+            "by_seed": {str(k): dict(s) for k, s in v.trials[p.name].by_seed.items() if k in p.seeds},
+            "triaxial": tri, "within_tolerance": res.converged}
+
+
+def _trials(v) -> list[dict]:
+    out = []
+    for p in v.solver.points:
+        t = v.trials[p.name]
+        out.append({"name": p.name, "origin": t.origin, "base": p.base, "micro": p.micro,
+                    "levers": {lv.name: lever_value(p.micro, lv.name) for lv in v.solver.levers},
+                    "simulated": dict(p.values), "spread": dict(p.spread), "seeds": list(p.seeds),
+                    "errors": {tg.name: tg.error(p.values[tg.name]) for tg in v.solver.targets
+                               if tg.name in p.values},
+                    "failed": p.failed, "by_seed": {str(k): s for k, s in t.by_seed.items()}, "runs": t.runs})
+    return out
+
+
+def report_object(v, res) -> dict:
+    s = v.s
+    best = res.final
+    diag = fc_over_sigma_t(v, best)
+    tgt = targets_table(v, res, diag)
+    runs = [{"set": t.name, "test": label, **rec} for t in v.trials.values() for label, rec in t.runs.items()]
+    distinct = list(v.records.values())
+    launched = sum(1 for r in distinct if not r["cached"])
+    gave_up = [n for n, x in tgt.items() if x["given_up"] and not x["met"]]
+    return {
+        "name": v.inp.name, "mode": "verified", "tables": v.start.tables,
+        "settings": s.as_dict(), "lab": v.lab,
+        "status": "ok" if not v.failures else "failed",
+        "converged": res.converged, "stop_reason": res.stop_reason,
+        "diagnosis": None if res.converged or not gave_up else "; ".join(tgt[n]["why"] for n in gave_up),
+        "fc_over_sigma_t": diag,
+        "targets": tgt,
+        "final": _final(v, res),
+        "levers": [{"name": lv.name, "lo": lv.lo, "hi": lv.hi, "tied_to": lv.tied_to,
+                    "frozen": lv.name in v.solver.frozen} for lv in v.solver.levers],
+        "events": list(v.solver.events),
+        "iterations": res.log,
+        "trials": _trials(v),
+        "runs": runs,
+        "counts": {"runs": len(distinct), "launched": launched, "cached": len(distinct) - launched,
+                   "failed": len(v.failures), "budget": s.max_runs, "iterations": res.iterations},
+        "failures": v.failures,
+        "warnings": list(v.start.warnings),
+        "versions": {"slt": __version__,
+                     "yade": next((r["yade_version"] for r in distinct if r.get("yade_version")), None)},
+        "analytic": v.start.as_dict(),
+    }
+

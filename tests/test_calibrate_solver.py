@@ -1,0 +1,220 @@
+"""The calibration solver on synthetic models with known answers (no YADE).
+
+The models have the paper's equation forms with other coefficients than the tables the Jacobian is seeded
+from, a biaxial specimen weaker than the UCS one, a bond range that raises fc/sigma_t, and seed noise, so
+the secant updates have something to learn.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from slt_cli.calibrate.levers import (
+    clip_jacobian, levers, seed_jacobian, targets, to_micro, to_x,
+)
+from slt_cli.calibrate.loop import make_solver, run_loop
+from slt_cli.calibrate.solver import Point, Solver
+
+COEFS = {"a_U": 1.635, "b_U": 1.448, "c_U": 3.095, "d_U": 0.257, "e_U": 0.422, "f_U": 2.453, "g_U": 2.274,
+         "h_U": 1.927, "b_s": 0.6644, "c_s": 0.1074, "d_s": 0.4247}
+RR = 1 / 3
+
+
+class Model:
+    """micro -> macro with known laws (the 'truth'); ``calls`` counts evaluations."""
+
+    def __init__(self, k_b=0.817, gamma=(1.2, 2.0, 1.0), scale=1.15, noise=0.0, biaxial_factor=0.95):
+        self.k_b, self.g, self.scale, self.noise, self.bx = k_b, gamma, scale, noise, biaxial_factor
+        self.calls = 0
+
+    def fc(self, m):
+        c, kk = COEFS, m["kk"]
+        tens = m["sigma_cn"] * (1 - RR) * (c["a_U"] + c["b_U"] / (kk - 1)) * self.scale
+        shear = m["tau_cs"] * RR * (c["c_U"] + c["d_U"] * (kk + 1)) * self.scale
+        return min(tens, shear) * math.exp(self.g[1] * m.get("bond_range", 0.0))
+
+    def macro(self, m, seed):
+        c, kk, g = COEFS, m["kk"], m.get("bond_range", 0.0)
+        wobble = 1 + self.noise * math.sin(7.3 * seed + 1.1)
+        tan_phi = c["b_s"] * (1 - c["c_s"] / (m["mu"] + c["d_s"])) * 1.2
+        n_phi = (math.sqrt(1 + tan_phi ** 2) + tan_phi) ** 2
+        fc = self.fc(m) * wobble
+        return {"sigma_t": m["sigma_cn"] * RR * self.k_b * math.exp(self.g[0] * g) * wobble,
+                "fc": fc,
+                "E": 2 * m["E_c"] * RR * (c["e_U"] + c["f_U"] / (kk + c["g_U"])) * 0.9 * math.exp(self.g[2] * g),
+                "nu": (kk - 1) / (c["h_U"] * 1.1 * kk + 1),
+                "tx": lambda s3: self.bx * fc + s3 * n_phi}
+
+    def lab(self, m, seed=7, confinings=(1e6, 6e6)):
+        v = self.macro(m, seed)
+        return {"sigma_t": v["sigma_t"], "fc": v["fc"], "E": v["E"], "nu": v["nu"],
+                "triaxial": [{"confining": c, "peak": v["tx"](c)} for c in confinings]}
+
+
+def evaluator(model, solver_box):
+    def evaluate(name, micro, *, base, seeds, full):
+        model.calls += 1
+        vals = {}
+        per = [model.macro(micro, s) for s in seeds]
+        for t in solver_box[0].targets:
+            if t.kind == "triaxial":
+                if full:
+                    vals[t.name] = float(np.mean([v["tx"](t.confining) for v in per]))
+            else:
+                vals[t.name] = float(np.mean([v[t.kind] for v in per]))
+        return Point(name, micro, to_x(micro, solver_box[0].levers), vals, base=base, seeds=tuple(seeds))
+    return evaluate
+
+
+def start_for(lab):
+    """The analytic start as verify builds it: eq. 19 kk, eq. 16 E_c, eqs. 11-13 candidates (tables' COEFS)."""
+    c = COEFS
+    kk = (1 + lab["nu"]) / (1 - c["h_U"] * lab["nu"])
+    E_c = lab["E"] / (2 * RR * (c["e_U"] + c["f_U"] / (kk + c["g_U"])))
+    s1 = lab["fc"] / ((1 - RR) * (c["a_U"] + c["b_U"] / (kk - 1)))
+    t2 = lab["fc"] / (RR * (c["c_U"] + c["d_U"] * (kk + 1)))
+    sb = lab["sigma_t"] / (RR * 0.817)
+    base = {"rmin": 2e-4, "ratio": 2.0, "kk": kk, "E_c": E_c, "mu": 1.7}
+    return [("set1", {**base, "sigma_cn": s1, "tau_cs": 2 * s1}), ("set2", {**base, "sigma_cn": t2, "tau_cs": t2}),
+            ("brazilian", {**base, "sigma_cn": sb, "tau_cs": 2 * sb})]
+
+
+def calibrate(model, lab, names=("E", "nu", "fc", "triaxial", "sigma_t"), tolerance=0.1, bond_range=0.0,
+              seeds=(1, 2), max_iter=8, budget=30):
+    cands = start_for(lab)
+    if bond_range not in (0.0, "auto"):
+        cands = [(n, {**m, "bond_range": bond_range}) for n, m in cands]
+    solver = make_solver(lab, names, cands[0][1], COEFS, tolerance, bond_range=bond_range)
+    box = [solver]
+    n_tx = len(lab["triaxial"]) if "triaxial" in names else 0
+
+    def cost(full, n_seeds):
+        return n_seeds * (("sigma_t" in names) + 1 + (n_tx if full else 0))
+
+    res = run_loop(solver, evaluator(model, box), cands, seeds=seeds, max_iter=max_iter, budget=budget, cost=cost)
+    return solver, res
+
+
+TRUTH = {"rmin": 2e-4, "ratio": 2.0, "sigma_cn": 40e6, "tau_cs": 80e6, "kk": 2.0, "E_c": 15e9, "mu": 1.0}
+
+
+@pytest.mark.parametrize("truth", [
+    TRUTH,
+    {**TRUTH, "sigma_cn": 25e6, "tau_cs": 30e6, "kk": 3.0, "E_c": 8e9, "mu": 0.6},   # shear branch
+    {**TRUTH, "sigma_cn": 60e6, "tau_cs": 150e6, "kk": 1.6, "E_c": 30e9, "mu": 2.5},
+])
+def test_round_trip_meets_every_target_within_the_budget(truth):
+    model = Model(noise=0.02)
+    lab = model.lab(truth)
+    solver, res = calibrate(model, lab, tolerance=0.05)
+    assert res.converged, (res.stop_reason, res.log[-1])
+    assert res.runs <= 30
+    fin = res.final
+    assert fin.seeds == (1, 2)
+    for t in solver.targets:
+        assert abs(t.error(fin.values[t.name])) <= 0.05, t.name
+    assert solver.given_up == {}
+
+
+def test_exact_model_recovers_the_micro_parameters():
+    # without the triaxial targets: by eq. 26 with table 13's coefficients mu barely moves tan(phi) near
+    # 1.7, so mu is not identifiable to 0.2 % (the round trips above meet the peaks within 5 %)
+    model = Model(noise=0.0)
+    solver, res = calibrate(model, model.lab(TRUTH), names=("E", "nu", "fc", "sigma_t"), tolerance=0.002,
+                            max_iter=12, budget=80)
+    assert res.converged, res.stop_reason
+    m = res.final.micro
+    for k in ("sigma_cn", "E_c", "kk"):
+        assert m[k] == pytest.approx(TRUTH[k], rel=0.01), k
+
+
+def _sandstone_like():
+    # fc/sigma_t of the model is 3.5 at ratio 2 (tensile branch), below 4 at any ratio: the lab's 10.7 is out of
+    # reach at gamma 0; gamma raises fc/sigma_t by exp(0.8 gamma) (at most 1.6x at gamma 0.6)
+    model = Model(k_b=1.9, noise=0.0)
+    lab = {"sigma_t": 5.99e6, "fc": 64e6, "E": 9.195e9, "nu": 0.226,
+           "triaxial": [{"confining": 1e6, "peak": 0.95 * 64e6 + 3.0e6}, {"confining": 6e6, "peak": 0.95 * 64e6 + 18e6}]}
+    return model, lab
+
+
+def test_an_unreachable_sigma_t_is_given_up_and_the_rest_is_met():
+    model, lab = _sandstone_like()
+    solver, res = calibrate(model, lab, bond_range=0.0)
+    assert not res.converged
+    assert set(solver.given_up) == {"sigma_t"}, solver.given_up
+    fin = res.final
+    for t in solver.targets:
+        if t.name != "sigma_t":
+            assert abs(t.error(fin.values[t.name])) <= 0.1, (t.name, fin.values[t.name] / t.lab)
+    assert t.name == "sigma_t" and fin.values["sigma_t"] / lab["sigma_t"] > 1.3
+    assert res.runs <= 30
+
+
+def test_bond_range_auto_is_freed_only_when_needed_and_lowers_the_sigma_t_error():
+    model, lab = _sandstone_like()
+    s0, r0 = calibrate(model, lab, bond_range=0.0)
+    sa, ra = calibrate(model, lab, bond_range="auto")
+    assert "bond_range" not in sa.frozen and any("bond range freed" in e for e in sa.events)
+    e0 = abs(r0.final.values["sigma_t"] / lab["sigma_t"] - 1)
+    ea = abs(ra.final.values["sigma_t"] / lab["sigma_t"] - 1)
+    assert ea < e0 - 0.1, (e0, ea)
+    assert ra.final.micro["bond_range"] > 0.2
+    for t in sa.targets:
+        if t.name != "sigma_t":
+            assert abs(t.error(ra.final.values[t.name])) <= 0.1, t.name
+    # a reachable rock never frees it
+    model = Model()
+    s, r = calibrate(model, model.lab(TRUTH), bond_range="auto")
+    assert r.converged and "bond_range" in s.frozen and r.final.micro.get("bond_range", 0.0) == 0.0
+
+
+def test_a_given_up_target_never_discards_another_targets_best_set():
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}
+    tg = targets(lab, ("E", "nu", "fc", "sigma_t"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=False)
+    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
+    x = to_x(start, act)
+    meets_fc = Point("a", start, x, {"sigma_t": 12e6, "fc": 65e6, "E": 9e9, "nu": 0.2})
+    close_st = Point("b", start, x + 0.1, {"sigma_t": 6.5e6, "fc": 50e6, "E": 9e9, "nu": 0.2})
+    s.add(meets_fc)
+    s.add(close_st)
+    s.given_up = {"sigma_t": "out of reach"}
+    assert s.final().name == "a"
+    # and among sets meeting every kept target, the given-up one's error breaks the tie
+    better_st = Point("c", start, x + 0.2, {"sigma_t": 10e6, "fc": 66e6, "E": 9.1e9, "nu": 0.2})
+    s.add(better_st)
+    assert s.final().name == "c"
+
+
+def test_seed_jacobian_follows_the_slt_relations():
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.226, "triaxial": [{"confining": 6e6, "peak": 95e6}]}
+    tg = targets(lab, ("E", "nu", "fc", "triaxial", "sigma_t"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.172, "mu": 1.7}
+    act = levers(start, triaxial=True, bond_range=True)
+    J = seed_jacobian(start, tg, act, COEFS)
+    col = {lv.name: j for j, lv in enumerate(act)}
+    row = {t.name: i for i, t in enumerate(tg)}
+    assert J[row["sigma_t"], col["sigma_cn"]] == 1.0 and J[row["E"], col["E_c"]] == 1.0
+    assert J[row["fc"], col["strength_ratio"]] == 0.0  # tensile branch at ratio 2: fc set by sigma_cn
+    kk = 2.172
+    assert J[row["nu"], col["kk"]] == pytest.approx(kk / (kk - 1) - 1.927 * kk / (1.927 * kk + 1))
+    assert J[row["E"], col["kk"]] < 0 and J[row["fc"], col["kk"]] < 0  # eqs. 16 and 12
+    assert 0 < J[row["triaxial@6MPa"], col["sigma_cn"]] < 1 and J[row["triaxial@6MPa"], col["mu"]] > 0
+    assert J[row["fc"], col["bond_range"]] > J[row["sigma_t"], col["bond_range"]] > 0
+    clipped = clip_jacobian(J * 10, tg, act)
+    assert clipped[row["sigma_t"], col["sigma_cn"]] == 1.5 and np.abs(clipped).max() <= 4
+
+
+def test_to_micro_keeps_the_strength_ratio_and_rounds():
+    start = {"rmin": 2e-4, "ratio": 2.0, "sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=True, bond_range=True)
+    x = to_x(start, act)
+    assert x[-1] == 0.0  # no bond range in the start: gamma 0
+    x[0] += math.log(1.5)
+    x[-1] = 0.3
+    m = to_micro(x, act, start)
+    assert m["sigma_cn"] == 60e6 and m["tau_cs"] == 120e6 and m["bond_range"] == 0.3 and m["rmin"] == 2e-4
