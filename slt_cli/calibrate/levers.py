@@ -23,7 +23,10 @@ import numpy as np
 
 from ..inputs import BOND_RANGE_MAX
 
-STRENGTH_RATIO = (0.5, 4.0)  # tau_cs/sigma_cn the solver may use (table 7 spans 0.25-14; plans C, D use 0.5-2)
+# tau_cs/sigma_cn the solver may use: table 7 spans 0.25-14, but fc saturates above ~2 (table 7's bins
+# 1.4-2 and 2.33-5; the probe: fc 38.6 and 38.9 MPa at 2 and 5), so a larger ratio only weakens the shear
+# bonds' role without changing fc
+STRENGTH_RATIO = (0.5, 3.0)
 # d ln(property)/d gamma, mean slope over gamma 0-0.6 at smoke (fc-over-sigma-t-probe.md, tau_cs 40 MPa):
 # sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa; nu not measured there (a guess
 # from the moment-bond rows, 0.265 -> 0.348 at gamma 0.4), the solver's secant updates correct it.

@@ -5,8 +5,9 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
 
   1. base = the best point so far (``merit``; a target not simulated at a point is predicted from the
      nearest point that has it, through the Jacobian);
-  2. reach analysis: the bounded least-squares problem over the levers' whole ranges says which targets
-     the linearised model can meet together.  When some cannot, the lowest-priority one among those that
+  2. reach analysis: the bounded least-squares problem over the levers' ranges, as far as the runs support
+     a linear model (``REACH`` lever steps beyond the values simulated so far: the model's responses
+     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together.  When some cannot, the lowest-priority one among those that
      miss is given up (weight ``W_GIVEN_UP``) and the analysis repeats.  With ``bond_range: auto`` the
      bond range is freed only when sigma_t or fc is given up with it held at 0;
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
@@ -35,6 +36,7 @@ REG = 0.02           # Tikhonov weight on each lever move (lever units)
 MIN_STEP = 0.01      # a step whose largest move is below this cannot change the result measurably
 SAME_POINT = 0.005   # two points closer than this in every lever are the same simulation
 MIN_SECANT = 1e-3    # |dx| below which a secant pair is noise
+REACH = 0.5          # the reach analysis trusts the linear model this many lever steps beyond the runs
 PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
 
 
@@ -168,12 +170,16 @@ class Solver:
         if not free or not rows.any():
             return dx
         lo, hi = [], []
+        seen = [p.x for p in self.points if not p.failed] or [x0]
         for j in free:
             lv = self.levers[j]
             a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
             if trust:
                 s = lv.step * self.radius
                 a, b = max(a, -s), min(b, s)
+            else:  # reach: no further than REACH steps beyond the lever values simulated so far
+                a = max(a, min(x[j] for x in seen) - REACH * lv.step - x0[j])
+                b = min(b, max(x[j] for x in seen) + REACH * lv.step - x0[j])
             if b - a < 1e-12:
                 b = a + 1e-12
             lo.append(a)
@@ -217,7 +223,7 @@ class Solver:
             i = max(miss)  # targets are in priority order: the last one that misses goes first
             kept = [t.name for t in self.targets if t.name not in given and t.name != self.targets[i].name]
             given[self.targets[i].name] = (
-                f"predicted {math.expm1(pred[i]):+.0%} at best over the levers' ranges while "
+                f"predicted {math.expm1(pred[i]):+.0%} at best within the levers' reach while "
                 f"{', '.join(kept) or 'nothing else'} {'is' if len(kept) == 1 else 'are'} met")
         return given
 
@@ -252,7 +258,7 @@ class Solver:
 
     def ratio_reach(self, num: str, den: str, p: Point) -> tuple[float, float] | None:
         """The range of num/den (e.g. fc/sigma_t) the linearised model reaches from ``p`` over the free
-        levers' whole ranges; None when ``p`` lacks either."""
+        levers' whole ranges (an optimistic bound: responses saturate); None when ``p`` lacks either."""
         names = [t.name for t in self.targets]
         if num not in names or den not in names or not (p.values.get(num) and p.values.get(den)):
             return None

@@ -1,0 +1,103 @@
+"""Round trip: a rock whose lab values slt simulated itself (known micro-parameters, one packing seed),
+calibrated back on other seeds.  Every property should come back within the tolerance.
+
+    .venv/bin/python benchmarks/roundtrip.py --micro sigma_cn=40,tau_cs=28,kk=1.6,E_c=20,mu=0.6 \\
+        --seed 7 --profile smoke --out /tmp/rt [--confining 1,6] [-- extra slt calibrate options]
+
+Stresses in MPa, E_c in GPa, rmin in mm (as in the YAML).  Prints the calibration's summary and the
+micro-parameters found against the truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from slt_cli.engine import runner, scenes  # noqa: E402
+from slt_cli.engine.parse import macro_properties  # noqa: E402
+
+SCALE = {"sigma_cn": 1e6, "tau_cs": 1e6, "E_c": 1e9, "rmin": 1e-3}
+DEFAULT = {"rmin": 0.2e-3, "ratio": 2.0, "sigma_cn": 40e6, "tau_cs": 80e6, "kk": 2.0, "E_c": 15e9, "mu": 1.7}
+
+
+def parse_micro(text: str) -> dict:
+    micro = dict(DEFAULT)
+    for part in filter(None, text.split(",")):
+        k, v = part.split("=")
+        micro[k.strip()] = float(v) * SCALE.get(k.strip(), 1.0)
+    return micro
+
+
+def simulated_lab(micro: dict, seed: int, profile: str, out, confinings=(1e6, 6e6), timeout=None) -> dict:
+    """The lab values (SI) the engine gives for ``micro`` on packing ``seed``."""
+    lab: dict = {"triaxial": []}
+    m = {k: micro[k] for k in DEFAULT}
+    if micro.get("bond_range"):
+        m["bond_range"] = micro["bond_range"]
+    for kind, conf in [("brazilian", 0.0), ("ucs", 0.0)] + [("biaxial", c) for c in confinings]:
+        spec = scenes.test_spec(kind, m, {"confining": conf} if kind == "biaxial" else {}, profile=profile,
+                                seed=seed)
+        res = runner.run_one(spec, out, timeout=timeout)
+        if not res.ok:
+            raise SystemExit(f"roundtrip: the {kind} run of the rock failed: {res.reason} (log {res.log})")
+        macro = macro_properties(res.path)
+        if kind == "brazilian":
+            lab["sigma_t"] = macro["sigma_t"]
+        elif kind == "ucs":
+            lab.update(fc=macro["fc"], E=macro["E"], nu=macro["nu"])
+        else:
+            lab["triaxial"].append({"confining": conf, "peak": macro["sigma1_peak"]})
+    return lab
+
+
+def rock_yaml(name: str, micro: dict, lab: dict, path: Path, **options) -> Path:
+    doc = {"name": name,
+           "lab": {"brazilian_tensile_strength": f"{lab['sigma_t'] / 1e6!r} MPa", "ucs": f"{lab['fc'] / 1e6!r} MPa",
+                   "youngs_modulus": f"{lab['E'] / 1e9!r} GPa", "poisson_ratio": lab["nu"],
+                   "triaxial": [{"confining": f"{t['confining'] / 1e6:g} MPa", "peak": f"{t['peak'] / 1e6!r} MPa"}
+                                for t in lab["triaxial"]]},
+           "particles": {"rmin": f"{micro['rmin'] * 1e3:g} mm", "ratio": micro["ratio"]},
+           "options": options}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=1))  # JSON is YAML
+    return path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--micro", default="")
+    ap.add_argument("--seed", type=int, default=7, help="the rock's packing seed (the calibration's are others)")
+    ap.add_argument("--profile", default="smoke")
+    ap.add_argument("--confining", default="1,6", help="MPa, comma-separated; empty for none")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("rest", nargs="*", help="options passed on to slt calibrate (after --)")
+    a = ap.parse_args(argv)
+    micro = parse_micro(a.micro)
+    conf = [float(c) * 1e6 for c in a.confining.split(",") if c.strip()]
+    lab = simulated_lab(micro, a.seed, a.profile, a.out, conf)
+    f = rock_yaml(f"roundtrip seed {a.seed}", micro, lab, a.out / "rock.yaml", profile=a.profile,
+                  bond_range=micro.get("bond_range", 0.0))
+    from click.testing import CliRunner
+
+    from slt_cli.cli import cli
+    res = CliRunner().invoke(cli, ["calibrate", str(f), "--out", str(a.out), "--json", *a.rest])
+    if res.exit_code != 0:
+        print(res.output)
+        return res.exit_code
+    doc = json.loads(res.stdout)
+    fin = doc["final"]["micro"]
+    print(f"converged {doc['converged']}: {doc['stop_reason']}; runs {doc['counts']['runs']}")
+    for name, t in doc["targets"].items():
+        print(f"  {name:16s} lab {t['lab']:.4g} sim {t['simulated']:.4g} error {t['error'] * 100:+.1f}% "
+              f"met {t['met']}")
+    for k in ("sigma_cn", "tau_cs", "kk", "E_c", "mu", "bond_range"):
+        print(f"  {k:10s} truth {micro.get(k, 0.0):.4g} found {fin.get(k, 0.0):.4g}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
