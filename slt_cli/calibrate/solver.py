@@ -11,7 +11,9 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      miss is given up (weight ``W_GIVEN_UP``) and the analysis repeats.  With ``bond_range: auto`` the
      bond range is freed only when sigma_t or fc is given up with it held at 0;
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
-     Tikhonov term so levers without effect stay put.
+     Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
+     base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
+     ``W_GIVEN_UP`` in half steps (the secondary optimisation, which must not lose the kept targets).
 
 Before each step the Jacobian is refitted from every run so far (``update_jacobian``: a multi-secant,
 least-change generalisation of Broyden's update, with the SLT seed as the prior); ``add`` adapts the trust
@@ -31,7 +33,7 @@ from scipy.optimize import lsq_linear
 
 from .levers import Lever, Target, clip_jacobian
 
-W_GIVEN_UP = 0.1     # weight of a given-up target: the spare levers still reduce its error
+W_GIVEN_UP = 0.3     # weight of a given-up target once the kept ones are met: spare levers reduce its error
 REG = 0.02           # Tikhonov weight on each lever move (lever units)
 MIN_STEP = 0.01      # a step whose largest move is below this cannot change the result measurably
 SAME_POINT = 0.005   # two points closer than this in every lever are the same simulation
@@ -164,7 +166,8 @@ class Solver:
         return min(ok, key=self.merit) if ok else None
 
     # -- the linear problems -------------------------------------------------------------------------
-    def _solve(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, free: list[int]) -> np.ndarray:
+    def _solve(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, free: list[int],
+               scale: float = 1.0) -> np.ndarray:
         dx = np.zeros(len(self.levers))
         rows = ~np.isnan(r)
         if not free or not rows.any():
@@ -175,7 +178,7 @@ class Solver:
             lv = self.levers[j]
             a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
             if trust:
-                s = lv.step * self.radius
+                s = lv.step * self.radius * scale
                 a, b = max(a, -s), min(b, s)
             else:  # reach: no further than REACH steps beyond the lever values simulated so far
                 a = max(a, min(x[j] for x in seen) - REACH * lv.step - x0[j])
@@ -243,7 +246,15 @@ class Solver:
             if again is base:
                 break
             base = again
-        dx = self._solve(base.x, self.residuals(base), self.weights(), True, self._free())
+        # Priority order: while a kept target misses at the base, given-up targets do not pull at all;
+        # once every kept target is met they pull with W_GIVEN_UP, in half steps (keep the kept ones met).
+        kept_met = all(not math.isnan(r[i]) and abs(math.expm1(r[i])) <= self.tol
+                       for i, t in enumerate(self.targets) if t.name not in self.given_up)
+        w = self.weights()
+        if not kept_met:
+            w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
+        secondary = kept_met and bool(self.given_up)
+        dx = self._solve(base.x, self.residuals(base), w, True, self._free(), 0.5 if secondary else 1.0)
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "
