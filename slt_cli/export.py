@@ -56,6 +56,14 @@ def final(doc: dict) -> dict:
     return fin
 
 
+def seed_values(doc: dict) -> dict:
+    """The final set's simulated values on the report's first seed (the run exported), not the mean over
+    the seeds the report judges the tolerance on."""
+    fin = final(doc)
+    own = fin.get("by_seed", {}).get(str(doc.get("settings", {}).get("seed")))
+    return {k: v for k, v in (own or fin.get("simulated", {})).items() if k in MACRO_UNITS}
+
+
 def _resolve(path: str | None, base: Path | None, doc: dict) -> Path | None:
     """A run path of the report: absolute, or relative to the report's folder, the runs' folder or cwd."""
     if not path:
@@ -72,9 +80,10 @@ def _resolve(path: str | None, base: Path | None, doc: dict) -> Path | None:
 
 def final_ucs_run(doc: dict, base: Path | None = None) -> Path | None:
     """result.h5 of the final set's UCS run, or None when the report does not point at one that exists."""
-    name = final(doc).get("set")
+    name, seed = final(doc).get("set"), doc.get("settings", {}).get("seed")
     for rec in doc.get("runs", []):
-        if rec.get("set") == name and rec.get("test", rec.get("kind")) == "ucs" and rec.get("status") == "ok":
+        ucs = rec.get("test", rec.get("kind")) == "ucs" or (rec.get("kind") == "ucs" and rec.get("seed") == seed)
+        if rec.get("set") == name and ucs and rec.get("status") == "ok":
             return _resolve(rec.get("path"), base, doc)
     return None
 
@@ -122,7 +131,7 @@ def micro_doc(doc: dict, base: Path | None = None) -> dict:
         "seed": s.get("seed"),
         "parameters": {k: {"value": float(values[k]), "unit": u, "meaning": m} for k, (u, m) in PARAMETERS.items()},
         "simulated": {k: {"value": float(v), "unit": MACRO_UNITS.get(k, "")}
-                      for k, v in fin.get("simulated", {}).items() if v is not None},
+                      for k, v in seed_values(doc).items() if v is not None},
         "ucs_specimen": {k: specimen[k] for k in ("width", "height", "n_disks", "n_bonds", "porosity",
                                                   "coordination") if k in specimen},
         "notes": "SI units. A = 2 min(R1, R2) t, L = R1 + R2. The simulated values are the final set's runs "
@@ -233,7 +242,7 @@ def yade_script(doc: dict, base: Path | None = None) -> str:
     if not packing.is_file():
         raise InputError(f"the final set's packing {packing} is gone; rerun slt calibrate with the same --out")
     literal, n = _packing_literal(packing)
-    sim = fin.get("simulated", {})
+    sim = seed_values(doc)
     if "fc" not in sim or "E" not in sim:
         raise InputError("the final set has no simulated fc and E to reproduce")
     # OUTPUT comes before PACKING in the header; both are replaced by the block at PACKING's place

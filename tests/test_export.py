@@ -143,11 +143,11 @@ def test_calibrate_writes_the_export_files_into_its_report_folder(fake_yade, tmp
     from fake_yade.fixtures import TEMPLATE_ROOT
     from slt_cli.paths import EXAMPLES
     res = CliRunner().invoke(cli, ["calibrate", str(EXAMPLES / "sandstone.yaml"), "--profile", "smoke",
-                                   "--max-iter", "1", "--out", str(tmp_path / "out"), "--json",
-                                   "--template-root", TEMPLATE_ROOT], obj={"kinds": scene.KINDS})
+                                   "--max-iter", "1", "--bond-range", "0", "--out", str(tmp_path / "out"),
+                                   "--json", "--template-root", TEMPLATE_ROOT], obj={"kinds": scene.KINDS})
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
-    folder = tmp_path / "out" / "calibrate" / "sandstone"
+    folder = tmp_path / "out" / "calibrate" / "sandstone" / "smoke"  # keyed by profile
     assert (folder / "micro.json").is_file() and (folder / "final_set_pfc2d.txt").is_file()
     micro = json.loads((folder / "micro.json").read_text())
     assert micro["parameters"]["sigma_cn"]["value"] == doc["final"]["micro"]["sigma_cn"]

@@ -73,7 +73,8 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
         if n >= max_iter:
             stop = f"max_iter ({max_iter}) iterations without meeting every target"
         elif used + step_cost > budget:
-            stop = f"run budget ({budget}) reached: {used} runs used, the next iteration needs {step_cost}"
+            stop = (f"run budget ({budget}) reached: {used} runs used, the next iteration needs {cost(True, len(now))}"
+                    + ("" if len(now) == len(seeds) else f" and the final set's other seeds {replicate_cost}"))
         if stop:
             log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
             break

@@ -15,7 +15,7 @@ from ..units import fmt_gpa, fmt_mm, fmt_mpa
 CITATION = ("Miao L., Liu X., Fu Y., Zhou X., Guo X. (2025). Calibration method for microscopic parameters in "
             "particle flow code models for rock-like materials: semi-analytical lookup table approach. "
             "Chinese Journal of Geotechnical Engineering 2025(6), 1259-1269. doi:10.11779/CJGE20231229")
-TESTS = {"brazilian": "Brazilian disc", "ucs": "UCS", "biaxial": "biaxial"}
+TESTS = {"brazilian": "Brazilian", "ucs": "UCS", "biaxial": "biaxial"}
 
 
 def _fmt(kind: str, x: float | None) -> str:

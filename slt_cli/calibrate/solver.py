@@ -162,7 +162,10 @@ class Solver:
         return float(np.sum((w[ok] * r[ok]) ** 2)) if ok.any() else math.inf
 
     def best(self) -> Point | None:
+        """The base of the next step: the best complete point (every target simulated) when there is one;
+        a target predicted for an incomplete point is a guess, never a reason to prefer it."""
         ok = [p for p in self.points if not p.failed]
+        ok = [p for p in ok if self.complete(p)] or ok
         return min(ok, key=self.merit) if ok else None
 
     # -- the linear problems -------------------------------------------------------------------------
@@ -173,18 +176,8 @@ class Solver:
         if not free or not rows.any():
             return dx
         lo, hi = [], []
-        seen = [p.x for p in self.points if not p.failed] or [x0]
         for j in free:
-            lv = self.levers[j]
-            a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
-            if trust:
-                s = lv.step * self.radius * scale
-                a, b = max(a, -s), min(b, s)
-            else:  # reach: no further than REACH steps beyond the lever values simulated so far
-                a = max(a, min(x[j] for x in seen) - REACH * lv.step - x0[j])
-                b = min(b, max(x[j] for x in seen) + REACH * lv.step - x0[j])
-            if b - a < 1e-12:
-                b = a + 1e-12
+            a, b = self._bounds(j, x0, trust, scale)
             lo.append(a)
             hi.append(b)
         A = w[rows, None] * self.J[np.ix_(rows, free)]
@@ -194,6 +187,20 @@ class Solver:
         sol = lsq_linear(A, rhs, bounds=(np.array(lo), np.array(hi)), method="bvls")
         dx[free] = sol.x
         return dx
+
+    def _bounds(self, j: int, x0: np.ndarray, trust: bool, scale: float = 1.0) -> tuple[float, float]:
+        """The move of lever j allowed from x0: the trust region, or the reach (``REACH`` lever steps beyond
+        the values simulated so far), always within the lever's bounds."""
+        lv = self.levers[j]
+        a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
+        if trust:
+            s = lv.step * self.radius * scale
+            a, b = max(a, -s), min(b, s)
+        else:
+            seen = [p.x[j] for p in self.points if not p.failed] or [x0[j]]
+            a = max(a, min(seen) - REACH * lv.step - x0[j])
+            b = min(b, max(seen) + REACH * lv.step - x0[j])
+        return a, (b if b - a >= 1e-12 else a + 1e-12)
 
     def _free(self) -> list[int]:
         return [j for j, lv in enumerate(self.levers) if lv.name not in self.frozen]
@@ -268,8 +275,8 @@ class Solver:
                                       if not math.isnan(pred[i])})
 
     def ratio_reach(self, num: str, den: str, p: Point) -> tuple[float, float] | None:
-        """The range of num/den (e.g. fc/sigma_t) the linearised model reaches from ``p`` over the free
-        levers' whole ranges (an optimistic bound: responses saturate); None when ``p`` lacks either."""
+        """The range of num/den (e.g. fc/sigma_t) the linearised model reaches from ``p`` within the free
+        levers' reach (as the analysis uses it); None when ``p`` lacks either."""
         names = [t.name for t in self.targets]
         if num not in names or den not in names or not (p.values.get(num) and p.values.get(den)):
             return None
@@ -277,8 +284,8 @@ class Solver:
         d = self.J[i] - self.J[k]
         lo = hi = math.log(p.values[num] / p.values[den])
         for j in self._free():
-            lv = self.levers[j]
-            a, b = d[j] * (lv.to_x(lv.lo) - p.x[j]), d[j] * (lv.to_x(lv.hi) - p.x[j])
+            a, b = self._bounds(j, p.x, False)
+            a, b = d[j] * a, d[j] * b
             lo, hi = lo + min(a, b), hi + max(a, b)
         return math.exp(lo), math.exp(hi)
 

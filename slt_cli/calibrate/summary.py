@@ -27,7 +27,8 @@ def fc_over_sigma_t(v, best) -> dict | None:
             f"{min(ratios):.3g}-{max(ratios):.3g}, bond range {min(gammas):.3g}-{max(gammas):.3g}); the lab's is "
             f"{lab:.3g}")
     if reach:
-        text += f"; the levers' whole ranges reach {reach[0]:.3g}-{reach[1]:.3g} (linearised at {best.name})"
+        text += (f"; within the levers' reach the linearised model gives {reach[0]:.3g}-{reach[1]:.3g} "
+                 f"(at {best.name})")
     return {"lab": lab, "simulated": [{"set": n, "strength_ratio": r, "bond_range": g, "fc_over_sigma_t": q}
                                       for n, r, g, q in seen],
             "measured_range": [min(vals), max(vals)], "reach": list(reach) if reach else None, "text": text}

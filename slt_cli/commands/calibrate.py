@@ -183,6 +183,10 @@ def summary(doc: dict) -> str:
         width = [max(len(r[i]) for r in rows) for i in range(4)]
         for r in rows:
             out.append("  " + "  ".join(x.ljust(w) for x, w in zip(r[:4], width)) + f"  {r[4]}")
+        for name, t in doc["targets"].items():
+            if not t["met"]:
+                why = t["why"] if len(t["why"]) <= 240 else t["why"][:237] + "..."
+                out.append(f"  why {name}: {why}")
     out.append(f"  runs: {c['runs']} of a budget of {c['budget']} ({c['launched']} launched, {c['cached']} reused, "
                f"{c['failed']} not ok)")
     for f in doc["failures"]:
