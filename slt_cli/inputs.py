@@ -119,6 +119,20 @@ class Lab(Strict):
     youngs_modulus: Modulus
     poisson_ratio: float
     triaxial: list[TriaxialPeak] = Field(default_factory=list)
+    cohesion: Stress | None = None  # Mohr-Coulomb c and phi (degrees): targets judged on the biaxial peaks
+    friction_angle: float | None = None
+
+    @field_validator("cohesion")
+    @classmethod
+    def _cohesion(cls, v):
+        return None if v is None else _positive(v, 1e6, "MPa", 1e10)
+
+    @field_validator("friction_angle")
+    @classmethod
+    def _phi(cls, v):
+        if v is not None and not 0 < v < 90:
+            raise PydanticCustomError("range", "must be in (0, 90) degrees, got {v}", {"v": f"{v:g}"})
+        return v
 
     @field_validator("brazilian_tensile_strength", "ucs")
     @classmethod
@@ -183,7 +197,7 @@ class Particles(Strict):
 
 # The calibration's targets: one per lab property (each triaxial peak is its own target of kind
 # "triaxial"); the order of PRIORITY is what is given up first when the model cannot meet them all (last).
-TARGET_NAMES = ("E", "nu", "fc", "triaxial", "sigma_t")
+TARGET_NAMES = ("E", "nu", "fc", "triaxial", "c", "phi", "sigma_t")
 PRIORITY = TARGET_NAMES
 BOND_RANGE_MAX = 0.6  # gamma = 1.0 diverged in UCS (docs/cbm-on-yade.md, bond range)
 
@@ -311,11 +325,20 @@ class CalibrationInput(Strict):
         t = self.options.targets
         if t is not None and "triaxial" in t and not self.lab.triaxial:
             raise PydanticCustomError("targets", "options.targets: 'triaxial' needs lab.triaxial peaks")
+        confinings = {x.confining for x in self.lab.triaxial}
+        for name, v in (("cohesion", self.lab.cohesion), ("friction_angle", self.lab.friction_angle)):
+            if v is not None and len(confinings) < 2:
+                raise PydanticCustomError(
+                    "targets", f"lab.{name}: is judged on the biaxial peaks: give lab.triaxial at two confining "
+                    "stresses or more")
         return self
 
     def target_names(self) -> tuple[str, ...]:
         """The targets in priority order: every lab property given, or options.targets."""
-        have = set(TARGET_NAMES) - ({"triaxial"} if not self.lab.triaxial else set())
+        absent = {"triaxial"} if not self.lab.triaxial else set()
+        absent |= {"c"} if self.lab.cohesion is None else set()
+        absent |= {"phi"} if self.lab.friction_angle is None else set()
+        have = set(TARGET_NAMES) - absent
         chosen = have if self.options.targets is None else set(self.options.targets) & have
         return tuple(n for n in self.options.priority if n in chosen)
 
@@ -396,7 +419,10 @@ def parse(data, source: str = "<input>") -> CalibrationInput:
         errors = exc.errors(include_url=False)
         first = errors[0]
         more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
-        where = "options.targets" if first["type"] == "targets" else _field_path(first["loc"])
+        where = _field_path(first["loc"])
+        if first["type"] == "targets":  # a cross-field check: its message starts with its field
+            where, _, rest = first["msg"].partition(": ")
+            first = dict(first, msg=f"x: {rest}")
         raise InputError(f"{source}: {where}: {_explain(first)}{more}") from None
 
 

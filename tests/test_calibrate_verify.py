@@ -223,3 +223,25 @@ def test_bond_range_enters_the_run_keys(fake, tmp_path):
     plain = json.loads(run(synthetic_yaml(tmp_path), "--out", str(tmp_path / "out"), "--max-iter", "0",
                            "--seeds", "1", "--json").stdout)
     assert not {r["key"] for r in plain["runs"]} & {r["key"] for r in doc["runs"]}
+
+
+def test_cohesion_and_friction_angle_are_targets_judged_on_the_biaxial_peaks(fake, tmp_path):
+    import math
+    t = TRUTH2
+    phi = math.atan(formulas.friction(t))
+    n_phi = math.tan(math.pi / 4 + phi / 2) ** 2
+    c = formulas.ucs_strength(t) / (2 * math.sqrt(n_phi))  # the fake's peaks: sigma1 = fc + N_phi sigma3
+    f = synthetic_yaml(tmp_path, TRUTH2, tolerance="2%", targets=["E", "nu", "fc", "c", "phi"])
+    doc_in = json.loads(open(f).read())
+    doc_in["lab"].update(cohesion=f"{c / 1e6!r} MPa", friction_angle=math.degrees(phi))
+    open(f, "w").write(json.dumps(doc_in))
+    res = run(f, "--out", str(tmp_path / "out"), "--json")
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert list(doc["targets"]) == ["E", "nu", "fc", "c", "phi"]
+    assert doc["converged"], ({n: x["error"] for n, x in doc["targets"].items()}, doc["stop_reason"],
+                              [(t["name"], t["errors"]) for t in doc["trials"]])
+    assert doc["targets"]["phi"]["lab"] == pytest.approx(phi) and doc["targets"]["c"]["met"]
+    md = (_report_dir(tmp_path) / "report.md").read_text()
+    assert "φ (biaxial)" in md and f"{math.degrees(phi):.1f}°" in md
+    assert fake.calls("biaxial")  # c and phi need the biaxial tests although the peaks are no target

@@ -88,12 +88,23 @@ def test_targets_are_every_lab_property_in_priority_order():
     data["options"] = {"targets": "fc, E", "priority": ["fc"], "bond_range": 0.4}
     inp = inputs.parse(data, "f.yaml")
     assert inp.target_names() == ("fc", "E") and inp.options.bond_range == 0.4
-    assert inp.options.priority == ("fc", "E", "nu", "triaxial", "sigma_t")  # the rest in the default order
+    assert inp.options.priority == ("fc", "E", "nu", "triaxial", "c", "phi", "sigma_t")  # the rest: default order
     del data["lab"]["triaxial"]
     data["options"] = {}
     assert inputs.parse(data, "f.yaml").target_names() == ("E", "nu", "fc", "sigma_t")
     data["options"] = {"targets": ["triaxial", "fc"]}
     with pytest.raises(InputError, match=r"f.yaml: options.targets: 'triaxial' needs lab.triaxial peaks"):
+        inputs.parse(data, "f.yaml")
+    # c and phi are targets where given, judged on the Mohr-Coulomb line of two or more biaxial peaks
+    data = copy.deepcopy(BASE)
+    data["lab"].update(cohesion="12 MPa", friction_angle=38)
+    data["options"] = {}
+    inp = inputs.parse(data, "f.yaml")
+    assert inp.target_names() == ("E", "nu", "fc", "triaxial", "c", "phi", "sigma_t")
+    assert inp.lab.cohesion == 12e6 and inp.lab.friction_angle == 38
+    data["lab"]["triaxial"] = data["lab"]["triaxial"][:1]
+    with pytest.raises(InputError, match=r"f.yaml: lab.cohesion: is judged on the biaxial peaks: give "
+                                         r"lab.triaxial at two confining stresses or more"):
         inputs.parse(data, "f.yaml")
 
 
@@ -134,6 +145,7 @@ def _set(path, value):
     (_set(("options",), {"seeds": 0}), "f.yaml: options.seeds: must be >= 1, got 0"),
     (_set(("options",), {"max_runs": 0}), "f.yaml: options.max_runs: must be >= 1, got 0"),
     (_set(("options",), {"strength_target": "fc"}), "f.yaml: options.strength_target: unknown key"),
+    (_set(("lab", "friction_angle"), 95), "f.yaml: lab.friction_angle: must be in (0, 90) degrees, got 95"),
     (_set(("particles",), "big"), "f.yaml: particles: must be a mapping"),
 ])
 def test_bad_fields_give_one_line_with_file_and_path(mutate, message):

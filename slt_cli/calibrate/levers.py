@@ -28,9 +28,9 @@ from ..inputs import BOND_RANGE_MAX
 # bonds' role without changing fc
 STRENGTH_RATIO = (0.5, 3.0)
 # d ln(property)/d gamma, mean slope over gamma 0-0.6 at smoke (fc-over-sigma-t-probe.md, tau_cs 40 MPa):
-# sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa; nu not measured there (a guess
-# from the moment-bond rows, 0.265 -> 0.348 at gamma 0.4), the solver's secant updates correct it.
-GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": 0.5}
+# sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa.  nu was not measured there:
+# seeded 0 (the sandstone runs here gave no consistent sign), the secant updates learn it.
+GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": 0.0}
 
 
 @dataclass(frozen=True)
@@ -111,8 +111,8 @@ class Target:
         return simulated / self.lab - 1.0
 
     def residual(self, simulated: float) -> float:
-        """ln(sim/lab), floored so a zero nu stays finite."""
-        floor = 1e-3 if self.kind == "nu" else 1e-30
+        """ln(sim/lab), floored so a zero nu (or c, phi) stays finite."""
+        floor = {"nu": 1e-3, "phi": 1e-3, "c": 1e3}.get(self.kind, 1e-30)
         return math.log(max(simulated, floor) / max(self.lab, floor))
 
 
@@ -130,6 +130,19 @@ def targets(lab: dict, names: tuple[str, ...]) -> list[Target]:
         else:
             out.append(Target(kind, kind, lab[kind]))
     return out
+
+
+def mohr_coulomb(peaks: dict) -> tuple[float, float] | None:
+    """(c in Pa, phi in rad) of the line sigma1 = b + N_phi sigma3 through {sigma3: sigma1 peak} (eq. 23),
+    least squares over two or more confining stresses; None when N_phi <= 1 or too few peaks."""
+    if len(peaks) < 2:
+        return None
+    x, y = np.array(list(peaks)), np.array(list(peaks.values()))
+    slope, intercept = np.polyfit(x, y, 1)
+    if not slope > 1 or not intercept > 0:
+        return None
+    k = math.sqrt(slope)  # tan(45 + phi/2)
+    return float(intercept / (2 * k)), float(2 * (math.atan(k) - math.pi / 4))
 
 
 # --- the Jacobian seeded from the SLT relations -----------------------------------------------------
@@ -195,6 +208,8 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
     """d ln(property)/d lever at ``micro`` from eqs. 11-13, 16, 19, 26, table 7 and the bond-range probe."""
     r = micro["tau_cs"] / micro["sigma_cn"]
     s_r = fc_ratio_slope(r, tables)
+    n, dn = n_phi(micro, coefs)
+    phi = 2 * (math.atan(math.sqrt(n)) - math.pi / 4)
     rows = {
         "sigma_t": {"sigma_cn": 1.0, "bond_range": GAMMA_SLOPES["sigma_t"]},
         "fc": {"sigma_cn": 1.0, "strength_ratio": s_r, "kk": _fc_kk_slope(micro, coefs, s_r),
@@ -202,7 +217,11 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
         "E": {"E_c": 1.0, "kk": _e_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["E"]},
         "nu": {"kk": _nu_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["nu"]},
     }
-    n, dn = n_phi(micro, coefs)
+    # Mohr-Coulomb from the biaxial peaks (eq. 23): c = b/(2 sqrt(N_phi)) moves like fc and falls with
+    # N_phi; phi = 2 (atan(sqrt(N_phi)) - 45 deg), so d ln phi = sqrt(N_phi)/((1 + N_phi) phi) d ln N_phi
+    dphi = dn * math.sqrt(n) / ((1 + n) * phi) if phi > 0 else dn
+    rows["c"] = {**rows["fc"], "mu": -dn / 2}
+    rows["phi"] = {"mu": dphi}
     J = np.zeros((len(tgts), len(active)))
     for i, t in enumerate(tgts):
         if t.kind == "triaxial":

@@ -138,6 +138,7 @@ def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tol
     """
     tgts = targets(lab, names)
     auto = bond_range == "auto"
-    active = levers(start, triaxial=any(t.kind == "triaxial" for t in tgts), kk_free=kk_free, bond_range=auto)
+    active = levers(start, triaxial=any(t.kind in ("triaxial", "c", "phi") for t in tgts), kk_free=kk_free,
+                    bond_range=auto)
     J0 = seed_jacobian(start, tgts, active, coefs, tables)
     return Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto else set())

@@ -8,6 +8,7 @@ Reads only the report object (``summary.report_object``, SI) and shows MPa, GPa 
 
 from __future__ import annotations
 
+import math
 import textwrap
 
 from ..units import fmt_gpa, fmt_mm, fmt_mpa
@@ -25,13 +26,16 @@ def _fmt(kind: str, x: float | None) -> str:
         return f"{x / 1e9:.3f} GPa"
     if kind == "nu":
         return f"{x:.3f}"
+    if kind == "phi":
+        return f"{math.degrees(x):.1f}°"
     return f"{x / 1e6:.2f} MPa"
 
 
 def _label(name: str) -> str:
     if name.startswith("triaxial@"):
         return f"σ1 peak at σ3 {name.split('@')[1].replace('MPa', ' MPa')}"
-    return {"sigma_t": "σt (Brazilian)", "fc": "fc (UCS)", "E": "E", "nu": "ν"}.get(name, name)
+    return {"sigma_t": "σt (Brazilian)", "fc": "fc (UCS)", "E": "E", "nu": "ν", "c": "c (biaxial)",
+            "phi": "φ (biaxial)"}.get(name, name)
 
 
 def target_rows(doc: dict) -> list[list[str]]:
@@ -69,8 +73,10 @@ def _micro_rows(m: dict) -> list[list[str]]:
 def _lab_line(doc: dict) -> str:
     lab = doc["lab"]
     tri = ", ".join(f"σ1 {t['peak'] / 1e6:g} MPa at σ3 {t['confining'] / 1e6:g} MPa" for t in lab["triaxial"])
+    mc = "".join([f", c {lab['c'] / 1e6:g} MPa" if "c" in lab else "",
+                  f", φ {math.degrees(lab['phi']):g}°" if "phi" in lab else ""])
     return (f"σt {lab['sigma_t'] / 1e6:g} MPa, UCS {lab['fc'] / 1e6:g} MPa, E {lab['E'] / 1e9:g} GPa, "
-            f"ν {lab['nu']:g}" + (f"; triaxial: {tri}" if tri else ""))
+            f"ν {lab['nu']:g}{mc}" + (f"; triaxial: {tri}" if tri else ""))
 
 
 def specimens(doc: dict) -> list[str]:

@@ -38,7 +38,7 @@ REG = 0.02           # Tikhonov weight on each lever move (lever units)
 MIN_STEP = 0.01      # a step whose largest move is below this cannot change the result measurably
 SAME_POINT = 0.005   # two points closer than this in every lever are the same simulation
 MIN_SECANT = 1e-3    # |dx| below which a secant pair is noise
-REACH = 0.5          # the reach analysis trusts the linear model this many lever steps beyond the runs
+REACH = 2.0          # the reach analysis trusts the linear model this many lever steps beyond the runs
 PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
 
 

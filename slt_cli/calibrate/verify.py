@@ -77,9 +77,14 @@ class Trial:
 
 def lab_values(inp: CalibrationInput) -> dict:
     lab = inp.lab
-    return {"sigma_t": lab.brazilian_tensile_strength, "fc": lab.ucs, "E": lab.youngs_modulus,
-            "nu": lab.poisson_ratio,
-            "triaxial": [{"confining": t.confining, "peak": t.peak} for t in lab.triaxial]}
+    out = {"sigma_t": lab.brazilian_tensile_strength, "fc": lab.ucs, "E": lab.youngs_modulus,
+           "nu": lab.poisson_ratio,
+           "triaxial": [{"confining": t.confining, "peak": t.peak} for t in lab.triaxial]}
+    if lab.cohesion is not None:
+        out["c"] = lab.cohesion
+    if lab.friction_angle is not None:
+        out["phi"] = math.radians(lab.friction_angle)
+    return out
 
 
 def coefficients(start: AnalyticResult, tables) -> dict:
@@ -129,7 +134,7 @@ class Verification:
             out.append(("brazilian", "brazilian", 0.0))
         if {"fc", "E", "nu"} & set(self.names) or not out:
             out.append(("ucs", "ucs", 0.0))
-        if full and "triaxial" in self.names:
+        if full and {"triaxial", "c", "phi"} & set(self.names):
             out += [(L.triaxial_name(t["confining"]).replace("triaxial", "biaxial"), "biaxial", t["confining"])
                     for t in self.lab["triaxial"]]
         return out
@@ -199,6 +204,14 @@ class Verification:
             for q in self.s.kinds[kind].takes:
                 if macro.get(q) is not None and math.isfinite(macro[q]):
                     vals[q] = float(macro[q])
+        if full and {"c", "phi"} & set(self.names):
+            for seed in seeds:  # Mohr-Coulomb c and phi of the biaxial peaks (eq. 23)
+                vals = t.by_seed.get(seed, {})
+                peaks = {x["confining"]: vals[L.triaxial_name(x["confining"])] for x in self.lab["triaxial"]
+                         if L.triaxial_name(x["confining"]) in vals}
+                mc = L.mohr_coulomb(peaks) if len(peaks) == len(self.lab["triaxial"]) else None
+                if mc:
+                    vals["c"], vals["phi"] = mc
         values, spread = {}, {}
         for tg in self.solver.targets:
             got = [t.by_seed[s][tg.name] for s in seeds if tg.name in t.by_seed.get(s, {})]
