@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import equations as eq
 from ..inputs import BOND_RANGE_MAX
 
 # tau_cs/sigma_cn the solver may use: table 7 spans 0.25-14, but fc saturates above ~2 (table 7's bins
@@ -137,12 +138,11 @@ def mohr_coulomb(peaks: dict) -> tuple[float, float] | None:
     least squares over two or more confining stresses; None when N_phi <= 1 or too few peaks."""
     if len(peaks) < 2:
         return None
-    x, y = np.array(list(peaks)), np.array(list(peaks.values()))
-    slope, intercept = np.polyfit(x, y, 1)
+    slope, intercept = np.polyfit(np.array(list(peaks)), np.array(list(peaks.values())), 1)
     if not slope > 1 or not intercept > 0:
         return None
-    k = math.sqrt(slope)  # tan(45 + phi/2)
-    return float(intercept / (2 * k)), float(2 * (math.atan(k) - math.pi / 4))
+    c, phi = eq.eq23_c_phi(float(slope), float(intercept))
+    return float(c), float(phi)
 
 
 # --- the Jacobian seeded from the SLT relations -----------------------------------------------------
@@ -163,29 +163,40 @@ def fc_ratio_slope(r: float, tables=None) -> float:
     return min(1.0, max(0.0, (1.3 - r) / 0.4))
 
 
+def dlog(f, x: float, h: float = 1e-4) -> float:
+    """d ln f / d ln x at x (central difference): the slopes of the equations module's forward forms."""
+    up, down = f(x * math.exp(h)), f(x * math.exp(-h))
+    return (math.log(up) - math.log(down)) / (2 * h) if up > 0 and down > 0 else 0.0
+
+
 def _fc_kk_slope(micro: dict, c: dict, w_shear: float) -> float:
+    """d ln fc/d ln kk: eq. 13 in the shear regime, eq. 12 in the tensile one, weighted by w_shear."""
     kk = micro["kk"]
     tensile = shear = 0.0
     if {"a_U", "b_U"} <= set(c) and kk > 1:
-        tensile = -c["b_U"] * kk / ((kk - 1) ** 2 * (c["a_U"] + c["b_U"] / (kk - 1)))
+        tensile = dlog(lambda k: eq.eq12_k(k, c["a_U"], c["b_U"]), kk)
     if {"c_U", "d_U"} <= set(c):
-        shear = c["d_U"] * kk / (c["c_U"] + c["d_U"] * (kk + 1))
+        shear = dlog(lambda k: eq.eq13_k(k, c["c_U"], c["d_U"]), kk)
     return w_shear * shear + (1 - w_shear) * tensile
 
 
 def _e_kk_slope(micro: dict, c: dict) -> float:
     if not {"e_U", "f_U", "g_U"} <= set(c):
         return 0.0
-    kk = micro["kk"]
-    return -c["f_U"] * kk / ((kk + c["g_U"]) ** 2 * (c["e_U"] + c["f_U"] / (kk + c["g_U"])))
+    return dlog(lambda k: eq.eq16_shape(k, c["e_U"], c["f_U"], c["g_U"]), micro["kk"])
 
 
 def _nu_kk_slope(micro: dict, c: dict) -> float:
-    kk, h = micro["kk"], c.get("h_U", 1.9)
-    return kk / (kk - 1) - h * kk / (h * kk + 1) if kk > 1 else 1.0
+    kk = micro["kk"]
+    return dlog(lambda k: eq.eq19(k, c.get("h_U", 1.9)), kk) if kk > 1 else 1.0
 
 
 MU_SLOPE_FLOOR = 0.3  # |d ln N_phi/d ln mu| seeded at least this (see n_phi)
+
+
+def _n_of(tan_phi: float) -> float:
+    """N_phi = tan^2(45 + phi/2) (eq. 23's slope of sigma1 in sigma3)."""
+    return math.tan(math.pi / 4 + math.atan(tan_phi) / 2) ** 2
 
 
 def n_phi(micro: dict, c: dict) -> tuple[float, float]:
@@ -195,12 +206,13 @@ def n_phi(micro: dict, c: dict) -> tuple[float, float]:
     such, mu would never move and the secant updates never learn its real effect, so the slope is floored
     at MU_SLOPE_FLOOR with eq. 26's sign.
     """
-    mu = micro["mu"]
     b, cs, d = c.get("b_s", 0.66), c.get("c_s", 0.11), c.get("d_s", 0.42)
-    t = max(1e-3, b * (1 - cs / (mu + d)))
-    n = (math.sqrt(1 + t * t) + t) ** 2
-    slope = 2 / math.sqrt(1 + t * t) * b * cs * mu / (mu + d) ** 2
-    return n, math.copysign(max(abs(slope), MU_SLOPE_FLOOR), slope if slope else 1.0)
+
+    def n_at(mu):
+        return _n_of(max(1e-3, eq.eq26(mu, b, cs, d)))
+
+    slope = dlog(n_at, micro["mu"])
+    return n_at(micro["mu"]), math.copysign(max(abs(slope), MU_SLOPE_FLOOR), slope if slope else 1.0)
 
 
 def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: dict,
