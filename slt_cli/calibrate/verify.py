@@ -125,7 +125,7 @@ class Verification:
         m = {k: micro[k] for k in CALIBRATED}
         if micro.get("bond_range"):
             m["bond_range"] = micro["bond_range"]
-        return scenes.test_spec(kind, m, loading, profile=self.s.profile, seed=seed, kinds=self.s.kinds)
+        return scenes.test_spec(kind, m, loading, profile=self.s.profile, seed=seed)
 
     def tests(self, full: bool) -> list[tuple[str, str, float]]:
         """(label, kind, confining) of one set's runs on one seed."""
@@ -201,7 +201,7 @@ class Verification:
                 if v is not None and math.isfinite(v):
                     vals[L.triaxial_name(spec["loading"]["confining"])] = float(v)
                 continue
-            for q in self.s.kinds[kind].takes:
+            for q in KINDS[kind].takes:  # the real registry: settings.kinds only serves the runner
                 if macro.get(q) is not None and math.isfinite(macro[q]):
                     vals[q] = float(macro[q])
         if full and {"c", "phi"} & set(self.names):
