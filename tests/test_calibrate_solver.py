@@ -218,3 +218,29 @@ def test_to_micro_keeps_the_strength_ratio_and_rounds():
     x[-1] = 0.3
     m = to_micro(x, act, start)
     assert m["sigma_cn"] == 60e6 and m["tau_cs"] == 120e6 and m["bond_range"] == 0.3 and m["rmin"] == 2e-4
+
+
+def test_a_failed_set_shrinks_the_step_and_never_becomes_the_answer():
+    # the model 'diverges' (the run fails) beyond gamma 0.35, as YADE did at gamma 1.0
+    model, lab = _sandstone_like()
+    cands = start_for(lab)
+    solver = make_solver(lab, ("E", "nu", "fc", "triaxial", "sigma_t"), cands[0][1], COEFS, 0.1, bond_range="auto")
+    box = [solver]
+    good = evaluator(model, box)
+    failed = []
+
+    def evaluate(name, micro, *, base, seeds, full):
+        p = good(name, micro, base=base, seeds=seeds, full=full)
+        if micro.get("bond_range", 0.0) > 0.35:
+            p.values, p.failed = {}, "diverged: a disk left the specimen"
+            failed.append(name)
+        return p
+
+    res = run_loop(solver, evaluate, cands, seeds=(1, 2), max_iter=8, budget=30,
+                   cost=lambda full, n: n * (2 + (2 if full else 0)))
+    assert failed, "the test needs a failed set"
+    assert res.final is not None and not res.final.failed and res.final.name not in failed
+    assert res.runs <= 30
+    for t in solver.targets:
+        if t.name != "sigma_t":
+            assert abs(t.error(res.final.values[t.name])) <= 0.1, t.name
