@@ -122,11 +122,6 @@ class Lab(Strict):
     cohesion: Stress | None = None  # Mohr-Coulomb c and phi (degrees): targets judged on the biaxial peaks
     friction_angle: float | None = None
 
-    @field_validator("cohesion")
-    @classmethod
-    def _cohesion(cls, v):
-        return None if v is None else _positive(v, 1e6, "MPa", 1e10)
-
     @field_validator("friction_angle")
     @classmethod
     def _phi(cls, v):
@@ -134,10 +129,10 @@ class Lab(Strict):
             raise PydanticCustomError("range", "must be in (0, 90) degrees, got {v}", {"v": f"{v:g}"})
         return v
 
-    @field_validator("brazilian_tensile_strength", "ucs")
+    @field_validator("brazilian_tensile_strength", "ucs", "cohesion")
     @classmethod
     def _strength(cls, v):
-        return _positive(v, 1e6, "MPa", "stress")
+        return None if v is None else _positive(v, 1e6, "MPa", "stress")
 
     @field_validator("youngs_modulus")
     @classmethod
@@ -261,11 +256,12 @@ class Options(Strict):
                 "docs/cbm-on-yade.md), got {v}", {"m": BOND_RANGE_MAX, "v": f"{v:g}"})
         return float(v)
 
-    @field_validator("max_runs", "seeds")
+    @field_validator("max_runs", "seeds", "max_iter", "seed")
     @classmethod
-    def _at_least_one(cls, v):
-        if v < 1:
-            raise PydanticCustomError("range", "must be >= 1, got {v}", {"v": v})
+    def _counts(cls, v, info):
+        low = 1 if info.field_name in ("max_runs", "seeds") else 0
+        if v < low:
+            raise PydanticCustomError("range", "must be >= {low}, got {v}", {"low": low, "v": v})
         return v
 
     @field_validator("profile")
@@ -283,25 +279,11 @@ class Options(Strict):
     def _tolerance(cls, v):
         return parse_tolerance(v)
 
-    @field_validator("max_iter")
-    @classmethod
-    def _max_iter(cls, v):
-        if v < 0:
-            raise PydanticCustomError("range", "must be >= 0, got {v}", {"v": v})
-        return v
-
     @field_validator("mu")
     @classmethod
     def _mu(cls, v):
         if not v > 0:
             raise PydanticCustomError("range", "must be > 0, got {v}", {"v": f"{v:g}"})
-        return v
-
-    @field_validator("seed")
-    @classmethod
-    def _seed(cls, v):
-        if v < 0:
-            raise PydanticCustomError("range", "must be >= 0, got {v}", {"v": v})
         return v
 
 
