@@ -37,6 +37,7 @@ W_GIVEN_UP = 0.3     # weight of a given-up target once the kept ones are met: s
 REG = 0.02           # Tikhonov weight on each lever move (lever units)
 MIN_STEP = 0.01      # a step whose largest move is below this cannot change the result measurably
 SAME_POINT = 0.005   # two points closer than this in every lever are the same simulation
+COMPROMISE_ROUNDS = 6  # reweightings that look for a step meeting every kept target (see _compromise)
 MIN_SECANT = 1e-3    # |dx| below which a secant pair is noise
 REACH = 2.0          # the reach analysis trusts the linear model this many lever steps beyond the runs
 PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
@@ -221,20 +222,42 @@ class Solver:
         return Analysis(given, {t.name: float(pred[i]) for i, t in enumerate(self.targets)
                                 if not math.isnan(pred[i])}, freed)
 
-    def _give_up(self, base: Point, r: np.ndarray) -> dict:
-        given: dict = {}
-        for _ in range(len(self.targets)):
-            dx = self._solve(base.x, r, self.weights(given), False, self._free())
+    def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0):
+        """Least squares aims every residual at 0; a target with full weight that it leaves beyond the
+        tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims at
+        a compromise with all of them inside the tolerance when the linear model has one.
+        Returns (dx, predicted, indices still beyond the tolerance)."""
+        w = w.copy()
+        for _ in range(COMPROMISE_ROUNDS):
+            dx = self._solve(x0, r, w, trust, self._free(), scale)
             pred = r + self.J @ dx
-            miss = [i for i, t in enumerate(self.targets)
-                    if t.name not in given and not math.isnan(pred[i]) and abs(pred[i]) > self.tol_r]
+            miss = [i for i in range(len(self.targets))
+                    if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > 0.9 * self.tol_r]
             if not miss:
                 break
-            i = max(miss)  # targets are in priority order: the last one that misses goes first
-            kept = [t.name for t in self.targets if t.name not in given and t.name != self.targets[i].name]
-            given[self.targets[i].name] = (
-                f"predicted {math.expm1(pred[i]):+.0%} at best within the levers' reach while "
-                f"{', '.join(kept) or 'nothing else'} {'is' if len(kept) == 1 else 'are'} met")
+            w[miss] *= 2.0
+        miss = [i for i in range(len(self.targets))
+                if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > self.tol_r]
+        return dx, pred, miss
+
+    def _give_up(self, base: Point, r: np.ndarray) -> dict:
+        """Lexicographic reach: in priority order, a target is kept when it and every target kept before it
+        can be met together (a compromise within the reach); otherwise it is given up."""
+        given: dict = {}
+        kept: list[int] = []
+        for i, t in enumerate(self.targets):
+            if math.isnan(r[i]):  # not simulated anywhere yet: nothing to judge
+                kept.append(i)
+                continue
+            w = np.zeros(len(self.targets))
+            w[kept + [i]] = 1.0
+            _, pred, miss = self._compromise(base.x, r, w, False)
+            if not miss:
+                kept.append(i)
+                continue
+            names = [self.targets[k].name for k in kept]
+            given[t.name] = (f"predicted {math.expm1(pred[i]):+.0%} at best within the levers' reach while "
+                             f"{', '.join(names) or 'nothing else'} {'is' if len(names) == 1 else 'are'} met")
         return given
 
     # -- one iteration ---------------------------------------------------------------------------------
@@ -255,13 +278,14 @@ class Solver:
             base = again
         # Priority order: while a kept target misses at the base, given-up targets do not pull at all;
         # once every kept target is met they pull with W_GIVEN_UP, in half steps (keep the kept ones met).
+        r = self.residuals(base, predict=False)
         kept_met = all(not math.isnan(r[i]) and abs(math.expm1(r[i])) <= self.tol
                        for i, t in enumerate(self.targets) if t.name not in self.given_up)
         w = self.weights()
         if not kept_met:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
-        dx = self._solve(base.x, self.residuals(base), w, True, self._free(), 0.5 if secondary else 1.0)
+        dx, _, _ = self._compromise(base.x, self.residuals(base), w, True, 0.5 if secondary else 1.0)
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "

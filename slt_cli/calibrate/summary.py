@@ -43,7 +43,7 @@ def _why(t, err, met, v, res, diag) -> str:
     given = v.solver.given_up.get(t.name)
     if given:
         extra = f"; {diag['text']}" if diag and t.kind in ("sigma_t", "fc") else ""
-        return f"out of reach, given up (priority {', '.join(v.inp.options.priority)}): {given}{extra}"
+        return f"out of reach, given up (priority {', '.join(v.names)}): {given}{extra}"
     return f"missed by {_pct(err)}: {res.stop_reason}"
 
 
