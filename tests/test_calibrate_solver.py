@@ -244,3 +244,17 @@ def test_a_failed_set_shrinks_the_step_and_never_becomes_the_answer():
     for t in solver.targets:
         if t.name != "sigma_t":
             assert abs(t.error(res.final.values[t.name])) <= 0.1, t.name
+
+
+def test_the_final_set_is_judged_on_every_seed():
+    # seed 2 of every set is 15 % weaker: a set that looked best on seed 1 is replicated, and the report's
+    # final set is one with the mean over both seeds, never a one-seed set compared with a mean
+    class Noisy(Model):
+        def macro(self, m, seed):
+            v = super().macro(m, seed)
+            return {**v, "fc": v["fc"] * (0.85 if seed == 2 else 1.0)}
+
+    model = Noisy()
+    solver, res = calibrate(model, model.lab(TRUTH), names=("E", "nu", "fc"), tolerance=0.05)
+    assert res.final.seeds == (1, 2) and res.runs <= 30
+    assert res.final.values["fc"] == pytest.approx(np.mean([model.macro(res.final.micro, s)["fc"] for s in (1, 2)]))

@@ -58,7 +58,7 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
                 _refresh(solver, b, evaluate(b.name, b.micro, base=b.base, seeds=b.seeds or first, full=True))
                 log.append({"stage": "complete", "set": b.name})
                 continue
-            fin = solver.final()
+            fin = solver.final(seeds=len(now))
             if prop.reason.startswith("converged") and fin is not None and len(fin.seeds) < len(seeds):
                 progress(f"{fin.name} meets every target on seed {fin.seeds[0]}: replicating on seeds "
                          f"{', '.join(map(str, seeds[len(fin.seeds):]))}")
@@ -87,14 +87,14 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
         log.append({"stage": f"iteration {n}", "set": p.name, "from": prop.base.name, "micro": micro,
                     "failed": p.failed, "radius": solver.radius,
                     "predicted": prop.predicted, **_analysis(prop.analysis)})
-    fin = solver.final()
+    fin = solver.final(seeds=len(now))
     if fin is not None and not solver.complete(fin):  # e.g. max_iter 0: the biaxial tests still belong to it
         used += cost(True, 1) - cost(False, 1)
         _refresh(solver, fin, evaluate(fin.name, fin.micro, base=fin.base, seeds=fin.seeds or first, full=True))
     if fin is not None and not fin.failed and len(fin.seeds) < len(seeds):
         used += _replicate(solver, evaluate, fin, seeds, cost)
         log.append({"stage": "replicate", "set": fin.name, "seeds": list(seeds)})
-    fin = solver.final()
+    fin = solver.final(seeds=len(seeds))
     converged = fin is not None and _met(solver, fin)
     if converged:
         stop = "converged: every target within the tolerance" + (

@@ -317,10 +317,12 @@ class Solver:
     def complete(self, p: Point) -> bool:
         return not p.failed and all(p.residual(t) is not None for t in self.targets)
 
-    def final(self) -> Point | None:
+    def final(self, seeds: int = 1) -> Point | None:
         """The set to report: the kept targets decide (worst excess over the tolerance), given-up targets
-        break ties only, so a given-up target never makes another target's best set lose."""
+        break ties only, so a given-up target never makes another target's best set lose.  Sets run on
+        ``seeds`` seeds or more come first: a mean over seeds is not compared with one seed's values."""
         pool = [p for p in self.points if self.complete(p)] or [p for p in self.points if not p.failed]
+        pool = [p for p in pool if len(p.seeds) >= seeds] or pool
         if not pool:
             return None
 
