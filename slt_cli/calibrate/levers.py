@@ -88,7 +88,7 @@ def to_micro(x: np.ndarray, active: list[Lever], base: dict) -> dict:
     for k in ("sigma_cn", "tau_cs", "E_c", "kk", "mu"):
         m[k] = round_sig(m[k])
     if "bond_range" in m:
-        m["bond_range"] = round(m["bond_range"], 4)
+        m["bond_range"] = max(0.0, round(m["bond_range"], 4))  # the solver's bounds allow -1e-12
     return m
 
 
