@@ -93,7 +93,7 @@ def yade_version():
         return "unknown"
 
 
-def write_result(status, reason, series, specimen, steps, dt, extra=None):
+def write_result(status, reason, series, specimen, steps, dt, extra=None, arrays=None):
     """The run's HDF5 file, written atomically (write_h5)."""
     def fill(f):
         set_attrs(f, dict(status=status, reason=reason, kind=KIND,
@@ -104,7 +104,10 @@ def write_result(status, reason, series, specimen, steps, dt, extra=None):
         g = f.create_group("series")
         for n in series.names:
             g.create_dataset(n, data=np.asarray(series.rows[n], dtype="f8"))
-        set_attrs(f.create_group("specimen"), specimen)
+        s = f.create_group("specimen")
+        set_attrs(s, specimen)
+        for name, data in (arrays or {}).items():  # disks and bonds (compressed: a fast UCS is ~2300 disks)
+            s.create_dataset(name, data=data, compression="gzip", shuffle=True)
 
     write_h5(OUTPUT, fill)
 
@@ -366,7 +369,11 @@ def finish(run, series, specimen):
         steps, dt = 0, float("nan")
     if DT["min"] is not None:
         extra = dict(extra, dt_min=DT["min"], dt_updates=DT["updates"])
-    write_result(status, reason, series, specimen, steps, dt, extra)
+    try:
+        arrays = specimen_arrays()
+    except Exception as err:  # the result must be written whatever the specimen's state
+        arrays, extra = {}, dict(extra, specimen_arrays_error=str(err))
+    write_result(status, reason, series, specimen, steps, dt, extra, arrays)
     print("slt: %s %s%s (%d steps, %.1f s)" % (KIND, status, (": " + reason) if reason else "", steps,
                                               time.time() - T0))
     return status
