@@ -11,15 +11,20 @@ import contextlib
 import os
 from pathlib import Path
 
+from .errors import SetupError
+
 
 @contextlib.contextmanager
 def atomic(path):
-    """Yield ``<path>.tmp``; on success rename it to ``path``, on error remove it."""
+    """Yield ``<path>.tmp``; on success rename it to ``path``, on error remove it.  A failed write
+    (a full disk, a folder gone read-only) is a SetupError naming the file, not a traceback."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as err:
+        raise SetupError(f"cannot write {path}: {err.strerror or err}") from None
     finally:
         tmp.unlink(missing_ok=True)
 

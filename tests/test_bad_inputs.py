@@ -278,3 +278,23 @@ def test_damaged_result_file_is_one_line_and_exit_4(folder, monkeypatch):
     out = CliRunner().invoke(cli, ["run", "ucs", "--profile", "smoke", "--out", "o"])
     check_one_error_line(out.exit_code, out.stderr, ["unreadable result file", "result.h5"], 4)
     assert fake.calls(kind="ucs") == [], "a finished (if damaged) run must not be recomputed"
+
+
+def test_disk_full_while_writing_the_script_is_one_line_and_leaves_no_tmp(folder, monkeypatch):
+    """Issue 9 defect 3: ENOSPC while slt writes script.py was a traceback and left script.py.tmp."""
+    import errno
+    import pathlib
+
+    real_write_text = pathlib.Path.write_text
+
+    def full_disk(self, data, *args, **kwargs):
+        if self.name == "script.py.tmp":
+            real_write_text(self, data[:100], *args, **kwargs)  # part of it made it to disk
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
+        return real_write_text(self, data, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full_disk)
+    out = CliRunner().invoke(cli, ["run", "tension", "--profile", "smoke", "--out", "o"])
+    assert out.exception is None or isinstance(out.exception, SystemExit), repr(out.exception)
+    check_one_error_line(out.exit_code, out.stderr, ["cannot write", "script.py", "No space left on device"], 3)
+    assert not list(folder.rglob("*.tmp"))

@@ -17,7 +17,6 @@ interruption kills YADE and anything it started, and nothing else.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import signal
@@ -27,8 +26,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import templates
-from ..errors import RunError, SetupError
+from . import folder_lock, templates
+from ..errors import SetupError
 from ..files import write_atomic
 from .identity import (FAILURE, LOCK, LOG, PACKING, RESULT, SCRIPT, SPEC, Planned,  # noqa: F401 (API)
                        plan_packing, plan_run)
@@ -42,8 +41,9 @@ KILL_GRACE = 2.0  # s between SIGTERM and SIGKILL of a run's process group
 INTERRUPTED = "interrupted"
 
 
-class RunInterrupted(RunError):
-    """The plan is stopping (Ctrl-C or SIGTERM): no new run starts."""
+# The plan is stopping (Ctrl-C or SIGTERM): no new run starts.  One class for "not started" whether
+# the stop came before the folder lock or while waiting for it.
+RunInterrupted = folder_lock.Interrupted
 
 
 @dataclass
@@ -139,18 +139,6 @@ def _kill_group(proc: subprocess.Popen, grace: float = KILL_GRACE) -> None:
 
 
 # -- running ---------------------------------------------------------------------------------
-@contextlib.contextmanager
-def _locked(folder: Path):
-    """An exclusive flock on folder/.lock: one process or thread at a time works in a folder."""
-    folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / LOCK, "a") as fh:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
-
-
 def _check_header(script: str, planned: Planned, output: Path) -> None:
     lines = script.splitlines()[:2]
     if len(lines) < 2 or not lines[0].startswith(HEADER_SPEC) or not lines[1].startswith(HEADER_OUTPUT):
@@ -182,8 +170,9 @@ def _render(planned: Planned, out_dir, template_root) -> str:
 
 
 def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | None,
-            template_root) -> RunResult:
-    """One attempt, with the folder lock held by the caller."""
+            template_root, lock_fd: int) -> RunResult:
+    """One attempt, with the folder lock held by the caller on ``lock_fd``: the YADE child inherits
+    it, so the folder stays locked as long as the simulation runs, even if slt is killed with -9."""
     folder = planned.folder(out_dir)
     output = planned.result_path(out_dir)
     tmp_output = output.with_name(output.name + ".tmp")
@@ -203,7 +192,7 @@ def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | No
         try:
             proc = subprocess.Popen(profile.command(SCRIPT), cwd=folder, env=profile.env(),
                                     stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                                    start_new_session=True)
+                                    start_new_session=True, pass_fds=(lock_fd,))
         except OSError as err:
             raise SetupError(f"cannot start {profile.python}: {err}; run `slt doctor`") from err
         with _ACTIVE_LOCK:
@@ -265,15 +254,15 @@ def _run_planned(planned: Planned, out_dir, profile, timeout, template_root, ret
     if cached is not None:
         return cached
     attempts = 0
-    with _locked(planned.folder(out_dir)):
-        # Another worker may have finished it while we waited for the lock.
+    with folder_lock.held(planned.folder(out_dir), _STOP) as lock_fd:
+        # Another worker, or the orphaned child of a killed slt, may have finished it meanwhile.
         cached = _cached(planned, out_dir)
         if cached is not None:
             return cached
         while True:
             if _STOP.is_set():
                 raise RunInterrupted(f"run {planned.key} not started: interrupted")
-            result = _launch(planned, out_dir, profile, timeout, template_root)
+            result = _launch(planned, out_dir, profile, timeout, template_root, lock_fd)
             attempts += 1
             result.attempts = attempts
             if result.status in FINAL or attempts > retries or result.reason == INTERRUPTED:
