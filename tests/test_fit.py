@@ -182,3 +182,26 @@ def test_cli_fit_summarises_notes_one_line_per_plan(tmp_path):
     n_full = full.output.count("note: plan A")
     assert n_full > 10 and short.output.count("note: plan A") == 1
     assert f"and {n_full - 1} more notes for plan A; --verbose" in short.output
+
+
+def test_every_fitted_row_records_its_provenance(tmp_path):
+    out, to = tmp_path / "out", tmp_path / "yade"
+    frame = synthetic.results_frame("C", noise=NOISE, profile="smoke", seed=3)
+    path = results.results_path("C", out)
+    path.parent.mkdir(parents=True)
+    frame.to_csv(path.with_name("results.csv.gz"), index=False)  # the gzipped copy tables/yade keeps
+    res = CliRunner().invoke(cli, ["fit", "C", "--out", str(out), "--to", str(to), "--no-figures"])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(open(to / "table07.csv")))
+    assert len(rows) == 11
+    for row in rows:
+        assert row["profile"] == "smoke" and row["seeds"] == "3" and int(row["n_runs"]) > 0
+        assert row["date"][:2] == "20" and row["commit"] and 0 <= float(row["r2"]) <= 1
+
+
+def test_provenance_lists_profiles_and_seeds_of_ok_runs_only():
+    import pandas as pd
+    from slt_cli.plans import provenance
+
+    frame = pd.DataFrame({"status": ["ok", "ok", "failed"], "profile": ["smoke"] * 3, "seed": [2, 1, 7]})
+    assert provenance.of_results(frame) == {"profile": "smoke", "seeds": "1 2"}

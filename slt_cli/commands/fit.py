@@ -26,7 +26,7 @@ def _frame(plan: str, out_dir: Path, profile: str | None, seed: int):
         frame = results.collect(plan, out_dir, profile=profile, seed=seed)
         if (frame["status"] != results.MISSING).any():  # a plan never run gets no table of blanks
             return results.write(frame, plan, out_dir), "consolidated"
-    if results.results_path(plan, out_dir).is_file():
+    if results.stored_path(plan, out_dir) is not None:
         return results.read(plan, out_dir), "read"
     return None, None
 

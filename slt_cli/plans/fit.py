@@ -19,6 +19,7 @@ from .. import equations as eq
 from ..files import atomic
 from ..lookup import Cell
 from ..engine.parse import mohr_coulomb as envelope
+from . import provenance
 
 # Strength-ratio bins of tables 7 and 12 (tau_cs/sigma_cn); [1, 1] gives only a + b.
 BINS = [(0.25, 0.428), (0.5, 0.714), (1.0, 1.0), (1.4, 2.0), (2.33, 5.0), (6.0, 14.0)]
@@ -41,6 +42,7 @@ class FitResult:
     cells: list[Cell] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)       # skipped fits, one line each
     extra: dict = field(default_factory=dict)             # per-plan tables (e.g. Mohr-Coulomb per pair)
+    provenance: dict = field(default_factory=dict)        # profile and seeds of the ok runs (every row)
 
 
 # --- numerics -----------------------------------------------------------------------------------
@@ -323,19 +325,22 @@ def fit_plan(plan: str, frame) -> FitResult:
     if n_ok == 0:
         return FitResult(plan, notes=[f"plan {plan}: none of its {len(frame)} runs is ok; nothing to fit"])
     try:
-        return FITS[plan](frame)
+        result = FITS[plan](frame)
     except KeyError as err:  # a column the table lacks: say which, do not crash the other plans
         return FitResult(plan, notes=[f"plan {plan}: results table lacks column {err}; skipped"])
+    result.provenance = provenance.of_results(frame)
+    return result
 
 
 # --- writing tables/yade ------------------------------------------------------------------------
 
 TABLE_COLUMNS = ["table", "coefficient", "rmin_mm", "ratio", "strength_ratio", "strength_ratio_lo",
-                 "strength_ratio_hi", "equation", "plan", "value", "r2", "source", "n_runs"]
+                 "strength_ratio_hi", "equation", "plan", "value", "r2", "source", "n_runs",
+                 "profile", "seeds", "date", "commit"]   # provenance of every fitted row
 EQUATIONS = {"table07": "fc = a*sigma_cn + b*tau_cs", "table12": "c = sigma_cn*(a + b*tau_cs/sigma_cn)"}
 
 
-def _cell_row(cell: Cell, source: str) -> dict:
+def _cell_row(cell: Cell, source: str, prov: dict) -> dict:
     def num(v):
         return "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{float(v):.6g}"
     return {"table": str(int(cell.table.removeprefix("table"))), "coefficient": cell.coefficient,
@@ -344,11 +349,13 @@ def _cell_row(cell: Cell, source: str) -> dict:
             "strength_ratio_hi": num(cell.strength_ratio_hi),
             "equation": EQUATIONS.get(cell.table, cell.equation), "plan": cell.plan,
             "value": f"{cell.value:.6g}", "r2": f"{cell.r2:.4f}", "n_runs": str(cell.n_runs),
-            "source": source}
+            "source": source, **prov}
 
 
-def write_tables(results: list[FitResult], to_dir, today: str | None = None) -> dict[str, int]:
-    """Write the cells to <to_dir>/tableNN.csv in tables/paper's layout (plus n_runs).
+def write_tables(results: list[FitResult], to_dir, today: str | None = None,
+                 commit: str | None = None) -> dict[str, int]:
+    """Write the cells to <to_dir>/tableNN.csv in tables/paper's layout plus provenance (n_runs,
+    profile, seeds, date, commit).
 
     A file's rows from plans fitted now are replaced; rows of other plans are kept (table 4 holds
     plan A's K_D and plan BR's K_B, fitted by separate calls).  Returns file name -> rows written now.
@@ -358,14 +365,17 @@ def write_tables(results: list[FitResult], to_dir, today: str | None = None) -> 
     from pathlib import Path
 
     today = today or datetime.date.today().isoformat()
+    commit = commit or provenance.code_commit()
     to_dir = Path(to_dir)
     to_dir.mkdir(parents=True, exist_ok=True)
     fitted = {r.plan for r in results}
     by_file: dict[str, list[dict]] = {}
     for r in results:
+        prov = {"profile": r.provenance.get("profile", ""), "seeds": r.provenance.get("seeds", ""),
+                "date": today, "commit": commit}
         for cell in r.cells:
             by_file.setdefault(f"{cell.table}.csv", []).append(
-                _cell_row(cell, f"plan {r.plan}, slt fit, {today}"))
+                _cell_row(cell, f"plan {r.plan}, slt fit, {today}", prov))
     written = {}
     for name, rows in sorted(by_file.items()):
         path = to_dir / name

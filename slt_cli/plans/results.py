@@ -196,12 +196,19 @@ def write(frame, plan: str, out_dir):
     return frame
 
 
+def stored_path(plan: str, out_dir) -> Path | None:
+    """The plan's results.csv, or its gzipped copy (results.csv.gz, as tables/yade/plans keeps them)."""
+    path = results_path(plan, out_dir)
+    gz = path.with_name(path.name + ".gz")
+    return path if path.is_file() else gz if gz.is_file() else None
+
+
 def read(plan: str, out_dir):
-    """A plan's results.csv as written by consolidate (reason/result as text, blanks kept).
-    A damaged table (empty, header only, malformed, columns missing) is a ParseError naming it."""
+    """A plan's results.csv (or results.csv.gz) as written by consolidate (reason/result as text, blanks
+    kept).  A damaged table (empty, header only, malformed, columns missing) is a ParseError naming it."""
     import pandas as pd
 
-    path = results_path(plan, out_dir)
+    path = stored_path(plan, out_dir) or results_path(plan, out_dir)
     try:
         frame = pd.read_csv(path, keep_default_na=True,
                             dtype={"reason": str, "result": str, "run_key": str, "status": str})
