@@ -55,7 +55,7 @@ class Options(Strict):
     """How to calibrate; every field has a default."""
 
     mu: float = 1.7  # start of the mu lever (section 4 step 4: the paper keeps 1.7)
-    tables: str = "paper"  # 'paper', 'yade', or a folder (relative to the YAML file)
+    tables: str = "auto"  # 'auto' (yade if fitted at the run's profile, else paper), 'paper', 'yade', a folder
     profile: str = "fast"  # specimen size profile of the simulation check (engine/scenes.py)
     seed: int = 1
     # the simulation loop (slt_cli/calibrate/verify.py, solver.py)

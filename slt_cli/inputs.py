@@ -323,7 +323,7 @@ def load(path: str | Path) -> CalibrationInput:
 def tables_location(inp: CalibrationInput, yaml_path: str | Path | None, override: str | None = None) -> str:
     """Where the calibration's tables live: --tables wins, then options.tables; folders relative to the YAML."""
     choice = override or inp.options.tables
-    if choice in ("paper", "yade"):
+    if choice in ("auto", "paper", "yade"):
         return choice
     p = Path(choice)
     if not p.is_absolute() and yaml_path is not None and override is None:

@@ -23,6 +23,9 @@ from pathlib import Path
 from .errors import TableError
 from .paths import NAMES, table_set
 
+AUTO = "auto"  # yade if tables/yade was fitted at the run's profile (default_set), else paper
+# what section 4 reads (steps 2, 3, 5): the YADE set is the default only if it has all of them
+CALIBRATION_COEFFICIENTS = ("h_U", "e_U", "f_U", "g_U", "a_U", "b_U", "c_U", "d_U", "K_B")
 KEY_COLUMNS = ("rmin_mm", "ratio", "strength_ratio", "strength_ratio_lo", "strength_ratio_hi")
 REQUIRED_COLUMNS = ("table", "coefficient", "value")
 
@@ -300,6 +303,30 @@ def _strength_ratios(cells: list[Cell]) -> str:
     return ", ".join(sorted(out, key=lambda s: float(s.split("-")[0])))
 
 
-def load(name_or_path: str | Path = "paper") -> TableSet:
-    """Load a table set: ``paper`` (tables/paper), ``yade`` (tables/yade) or a folder path."""
+def fitted_profiles(folder: Path | None = None) -> dict[str, set[str]]:
+    """coefficient -> the profiles its fitted rows were run at (the ``profile`` column slt fit writes)."""
+    folder = table_set("yade") if folder is None else Path(folder)
+    out: dict[str, set[str]] = {}
+    for path in sorted(folder.glob("*.csv")) if folder.is_dir() else []:
+        with path.open(newline="", encoding="utf-8") as fh:
+            for row in csv.DictReader(fh):
+                if row.get("coefficient") and (row.get("profile") or "").strip() and row.get("value"):
+                    out.setdefault(row["coefficient"].strip(), set()).update(row["profile"].split())
+    return out
+
+
+def default_set(profile: str | None, folder: Path | None = None) -> str:
+    """``yade`` when tables/yade holds every coefficient calibration reads, fitted at ``profile``
+    (YADE's own numbers at the size the run simulates); else ``paper`` (PFC2D's)."""
+    if profile is None:
+        return "paper"
+    fitted = fitted_profiles(folder)
+    return "yade" if all(profile in fitted.get(c, ()) for c in CALIBRATION_COEFFICIENTS) else "paper"
+
+
+def load(name_or_path: str | Path = "paper", profile: str | None = None) -> TableSet:
+    """Load a table set: ``paper`` (tables/paper), ``yade`` (tables/yade), a folder path, or ``auto``
+    (``default_set(profile)``: yade when fitted at the run's profile, else paper)."""
+    if str(name_or_path) == AUTO:
+        name_or_path = default_set(profile)
     return TableSet.load(name_or_path)

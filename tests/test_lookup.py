@@ -141,3 +141,29 @@ def test_as_dict_carries_cells_and_weights(paper):
     assert [c["value"] for c in d["cells"]] == [1.077, 2.19]
     assert sum(c["weight"] for c in d["cells"]) == pytest.approx(1)
     assert d["cells"][0]["source"].startswith("table 8, p. 1265")
+
+
+def _fitted(folder, coefficients, profile):
+    import csv
+
+    folder.mkdir(parents=True, exist_ok=True)
+    with (folder / "table99.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["table", "coefficient", "rmin_mm", "ratio", "value", "profile"])
+        w.writeheader()
+        for c in coefficients:
+            w.writerow({"table": "99", "coefficient": c, "rmin_mm": "0.2", "ratio": "2", "value": "1",
+                        "profile": profile})
+
+
+def test_default_set_is_yade_only_when_every_calibration_coefficient_is_fitted_at_the_profile(tmp_path):
+    from slt_cli import lookup
+
+    folder = tmp_path / "yade"
+    assert lookup.default_set("smoke", folder) == "paper"  # no folder
+    _fitted(folder, lookup.CALIBRATION_COEFFICIENTS[:-1], "smoke")
+    assert lookup.default_set("smoke", folder) == "paper"  # K_B missing
+    _fitted(folder, lookup.CALIBRATION_COEFFICIENTS, "smoke")
+    assert lookup.default_set("smoke", folder) == "yade"
+    assert lookup.default_set("fast", folder) == "paper"   # fitted at smoke only
+    assert lookup.default_set(None, folder) == "paper"
+    assert load("auto", profile="fast").name == "paper"

@@ -32,13 +32,14 @@ def _tolerance(ctx, param, value):
         raise click.BadParameter(str(err)) from None
 
 
-def _tables(inp, file, override):
-    """The coefficient tables; a bad set names where it was chosen (--tables or options.tables)."""
+def _tables(inp, file, override, profile):
+    """The coefficient tables (``auto``: YADE's if fitted at ``profile``); a bad set names where it was
+    chosen (--tables or options.tables)."""
     from .. import inputs, lookup
     from ..errors import TableError
 
     try:
-        return lookup.load(inputs.tables_location(inp, file, override))
+        return lookup.load(inputs.tables_location(inp, file, override), profile=profile)
     except TableError as err:
         where = "--tables" if override else f"{file}: options.tables"
         raise TableError(f"{where}: {err}") from None
@@ -65,8 +66,9 @@ def folder_name(name: str) -> str:
 @click.argument("file", metavar="FILE.yaml")
 @click.option("--analytic", is_flag=True, help="Tables and equations only, no simulation.")
 @json_option("Print the result (the report object) as JSON, SI units.")
-@click.option("--tables", "tables_opt", metavar="paper|yade|DIR", default=None,
-              help="Coefficient tables: the paper's, the YADE fits, or a folder (overrides options.tables).")
+@click.option("--tables", "tables_opt", metavar="auto|paper|yade|DIR", default=None,
+              help="Coefficient tables: the paper's, the YADE fits, a folder, or auto (YADE's when fitted at "
+                   "the run's profile, else the paper's) [default: options.tables, else auto].")
 @profile_option(None, "Specimen profile of the simulations [default: options.profile, else fast].")
 @seed_option(None, "Packing seed [default: options.seed, else 1].")
 @workers_option
@@ -95,7 +97,7 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
     from ..calibrate import paper_case
 
     inp = inputs.load(file)
-    tables = _tables(inp, file, tables_opt)
+    tables = _tables(inp, file, tables_opt, profile or inp.options.profile)
     if analytic:
         _analytic(inp, tables, file, as_json)
         return
