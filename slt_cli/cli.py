@@ -28,6 +28,7 @@ COMMANDS = {
     "run-plan": "slt_cli.commands.run_plan:run_plan",
     "fit": "slt_cli.commands.fit:fit",
     "compare": "slt_cli.commands.compare:compare",
+    "sensitivity": "slt_cli.commands.sensitivity:sensitivity",
     "doctor": "slt_cli.commands.doctor:doctor",
     "export": "slt_cli.commands.export:export",
 }
