@@ -205,3 +205,13 @@ def test_provenance_lists_profiles_and_seeds_of_ok_runs_only():
 
     frame = pd.DataFrame({"status": ["ok", "ok", "failed"], "profile": ["smoke"] * 3, "seed": [2, 1, 7]})
     assert provenance.of_results(frame) == {"profile": "smoke", "seeds": "1 2"}
+
+
+def test_cli_fit_figures_folder_option(tmp_path):
+    out = tmp_path / "out"
+    _write_results(out, ["C"])
+    res = CliRunner().invoke(cli, ["fit", "C", "--out", str(out), "--to", str(tmp_path / "t"),
+                                   "--figures", str(tmp_path / "figs")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "figs" / "C" / "fig10_fc_vs_min_strength.png").is_file()
+    assert not (out / "plans" / "C" / "figures").exists()

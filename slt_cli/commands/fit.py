@@ -39,9 +39,11 @@ def _frame(plan: str, out_dir: Path, profile: str | None, seed: int):
 @profile_option(None, "Profile the plans ran at (default: the one whose runs are there).")
 @seed_option(help="Packing seed the plans ran with.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+@click.option("--figures", "figures_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Where the figures go, one folder per plan (default: DIR/plans/<PLAN>/figures).")
 @click.option("--verbose", "-v", is_flag=True, help="Print every note (skipped fits), not one line per plan.")
 @json_option("Print what was fitted and written as JSON (every note).")
-def fit(spec, out_dir, to_dir, profile, seed, no_figures, verbose, as_json):
+def fit(spec, out_dir, to_dir, profile, seed, no_figures, figures_dir, verbose, as_json):
     """Fit the paper's coefficients (tables 4-13) to the results of plans SPEC (A, A..I, A,C,F, BR)."""
     from ..paths import FIT_TO
     from ..plans import definitions, figures
@@ -66,7 +68,8 @@ def fit(spec, out_dir, to_dir, profile, seed, no_figures, verbose, as_json):
         for name, table in result.extra.items():
             plan_dir.mkdir(parents=True, exist_ok=True)
             table.to_csv(plan_dir / f"{name}.csv", index=False)
-        figs = [] if no_figures else [str(p) for p in figures.figures(plan, frame, result, plan_dir / "figures")]
+        fig_dir = plan_dir / "figures" if figures_dir is None else Path(figures_dir) / plan
+        figs = [] if no_figures else [str(p) for p in figures.figures(plan, frame, result, fig_dir)]
         report["plans"][plan] = {"runs": int(len(frame)), "ok": int((frame["status"] == "ok").sum()),
                                  "table": how, "cells": len(result.cells), "figures": figs,
                                  "notes": list(result.notes)}
