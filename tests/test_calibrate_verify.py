@@ -32,7 +32,7 @@ def synthetic_yaml(tmp_path, truth=None, **options) -> str:
            "triaxial": [{"confining": f"{c:g} MPa", "peak": f"{formulas.biaxial_sigma1(t, c * 1e6) / 1e6!r} MPa"}
                         for c in (1, 6)]}
     doc = {"name": "synthetic rock", "lab": lab, "particles": {"rmin": "0.2 mm", "ratio": 2},
-           "options": {"profile": "smoke", **options}}
+           "options": {"profile": "smoke", "tables": "paper", **options}}  # not auto: tables/yade is smoke
     f = tmp_path / "synthetic.yaml"
     f.write_text(json.dumps(doc))  # JSON is YAML
     return str(f)
