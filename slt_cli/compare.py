@@ -106,6 +106,10 @@ def compare(left, right) -> dict:
             "left_min": min(lv, default=None), "left_max": max(lv, default=None),
             "right_min": min(rv, default=None), "right_max": max(rv, default=None),
             "median_rel_diff": float(sorted(both)[len(both) // 2]) if both else None,
+            "median_diff": _median([c["diff"] for c in cs if c["diff"] is not None]),
+            # cells of each side inside table 6's theoretical range (None: no range for this coefficient)
+            "left_in_theory": _count(c["left_in_theory"] for c in cs),
+            "right_in_theory": _count(c["right_in_theory"] for c in cs),
             "theory_lo": rng.get("theory_lo"), "theory_hi": rng.get("theory_hi"),
             "printed_theory_lo": rng.get("printed_theory_lo"), "printed_theory_hi": rng.get("printed_theory_hi"),
             "paper_fit_lo": rng.get("paper_fit_lo"), "paper_fit_hi": rng.get("paper_fit_hi"),
@@ -114,8 +118,23 @@ def compare(left, right) -> dict:
     return {"left": lname, "right": rname, "summary": summary, "cells": cells}
 
 
+def _median(values) -> float | None:
+    import statistics
+
+    return float(statistics.median(values)) if values else None
+
+
+def _count(flags) -> int | None:
+    flags = [f for f in flags if f is not None]
+    return sum(flags) if flags else None
+
+
 def _f(v, spec="{:.4g}") -> str:
     return "—" if v is None else spec.format(v)
+
+
+def _in(n, total) -> str:
+    return "—" if n is None else f"{n}/{total}"
 
 
 def _rng(lo, hi) -> str:
@@ -126,13 +145,14 @@ def render(doc: dict, cells: bool = True) -> str:
     """Plain-text report: the summary per coefficient, then (optionally) every cell."""
     left, right = doc["left"], doc["right"]
     lines = [f"{'coef':<12} {'table':>5} {'cells L/R/both':>15} {left + ' range':>18} {right + ' range':>18} "
-             f"{'theory (t.6)':>13} {'paper fit (t.6)':>15} {'med. rel':>9}"]
+             f"{'theory (t.6)':>13} {'paper fit (t.6)':>15} {'med. rel':>9} {'in t.6: L | R'}"]
     for s in doc["summary"]:
         lines.append(f"{s['coefficient']:<12} {str(s['table'] or ''):>5} "
                      f"{s['left_cells']:>5}/{s['right_cells']}/{s['common_cells']:<5} "
                      f"{_rng(s['left_min'], s['left_max']):>18} {_rng(s['right_min'], s['right_max']):>18} "
                      f"{_rng(s['theory_lo'], s['theory_hi']):>13} {_rng(s['paper_fit_lo'], s['paper_fit_hi']):>15} "
-                     f"{_f(s['median_rel_diff'], '{:+.1%}'):>9}")
+                     f"{_f(s['median_rel_diff'], '{:+.1%}'):>9} "
+                     f"{_in(s['left_in_theory'], s['left_cells'])} | {_in(s['right_in_theory'], s['right_cells'])}")
     if cells:
         lines.append("")
         lines.append(f"{'coef':<12} {'Rmin':>5} {'ratio':>5} {'s.r.':>9} {left:>10} {right:>10} "

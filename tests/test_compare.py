@@ -48,6 +48,10 @@ def test_cells_side_by_side_with_table6(sets):
     assert summary["a_D"]["paper_fit_lo"] == 1.26 and summary["h_U"]["theory_hi"] == pytest.approx(3.0)
     assert summary["a_D"]["printed_theory_hi"] == 3.46  # the paper's print, beside the computed 3.464
     assert summary["a_fc"]["left_cells"] == 0 and summary["a_fc"]["right_cells"] == 1
+    # per coefficient: the median difference and how many cells of each side lie in table 6's range
+    assert summary["K_D"]["median_diff"] == pytest.approx(0.1425)
+    assert summary["a_D"]["left_in_theory"] == 0 and summary["a_D"]["right_in_theory"] == 1
+    assert summary["K_D"]["left_in_theory"] is None  # table 6 has no K_D
 
 
 def test_cli_text_json_and_filter(sets):
