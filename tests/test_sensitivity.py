@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from fake_yade import scene
 from fake_yade.fixtures import TEMPLATE_ROOT, fake_yade  # noqa: F401
 from slt_cli.cli import cli
 from slt_cli.plans import sensitivity as S
@@ -70,7 +71,7 @@ def test_sensitivity_end_to_end_on_the_fake_yade(fake_yade, tmp_path):  # noqa: 
     fake_yade.configure(sleep=0.0)
     out = tmp_path / "out"
     args = ["sensitivity", "--profile", "smoke", "--out", str(out), "--template-root", TEMPLATE_ROOT, "--json"]
-    res = CliRunner().invoke(cli, args)
+    res = CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})
     assert res.exit_code == 0, res.output
     doc = json.loads(res.output)
     assert set(doc["responses"]) == set(S.RESPONSES)
@@ -86,5 +87,5 @@ def test_sensitivity_end_to_end_on_the_fake_yade(fake_yade, tmp_path):  # noqa: 
     assert (folder / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert json.loads((folder / "effects.json").read_text())["runs"] == 60
     n_calls = len(fake_yade.calls())
-    res = CliRunner().invoke(cli, args)  # resumes: nothing runs again
+    res = CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})  # resumes: nothing runs again
     assert res.exit_code == 0 and len(fake_yade.calls()) == n_calls

@@ -13,20 +13,21 @@ from pathlib import Path
 
 import click
 
-from ..options import json_option, out_option, profile_option, seed_option, timeout_option, workers_option
+from ..options import (json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
+                       workers_option)
 
 
 def _study_dir(out_dir: Path, profile: str, seed: int) -> Path:
     return out_dir / "sensitivity" / f"{profile}-seed{seed}"
 
 
-def _dry_run(study, out_dir, profile, seed, as_json, template_root) -> None:
-    from ..engine import runner
+def _dry_run(study, out_dir, profile, seed, as_json, template_root, kinds) -> None:
+    from ..engine import identity
     from ..plans import sensitivity as S
 
     rows = []
     for r in study:
-        planned = runner.plan_run(r.spec, template_root)
+        planned = identity.plan_run(r.spec, template_root, kinds)
         rows.append({"index": r.index, "design_row": r.params["design_row"], "kind": r.spec["kind"],
                      "key": planned.key, "params": {k: v for k, v in r.params.items() if k != "design_row"},
                      "done": planned.result_path(out_dir).exists()})
@@ -42,11 +43,11 @@ def _dry_run(study, out_dir, profile, seed, as_json, template_root) -> None:
         click.echo(f"  {f['label']:<10} low {f['low']:g}  high {f['high']:g}  ({f['note']})")
 
 
-def _execute(study, out_dir, workers, timeout, retries, quiet, template_root) -> int:
+def _execute(study, out_dir, workers, timeout, retries, quiet, template_root, kinds) -> int:
     from tqdm import tqdm
 
     from ..engine.profile import YadeProfile
-    from ..plans.executor import execute, make_executor
+    from ..engine.executor import execute, make_executor
 
     yade = YadeProfile.load()
     yade.check()
@@ -54,7 +55,7 @@ def _execute(study, out_dir, workers, timeout, retries, quiet, template_root) ->
     bar = tqdm(total=len(study), file=sys.stderr, unit="run", desc="sensitivity", disable=quiet)
     outcomes = execute([(r.plan, r.spec) for r in study], out_dir, make_executor(workers), profile=yade,
                        timeout=timeout, retries=retries, template_root=template_root,
-                       on_result=lambda o: bar.update(1))
+                       on_result=lambda o: bar.update(1), kinds=kinds)
     bar.close()
     return sum(1 for o in outcomes if not o.result.ok)
 
@@ -74,14 +75,16 @@ def _execute(study, out_dir, workers, timeout, retries, quiet, template_root) ->
 def sensitivity(ctx, profile, seed, workers, timeout, retries, out_dir, dry_run, as_json, template_root):
     """Plackett-Burman sensitivity of sigma_t, fc, E, nu, c and phi to the micro-parameters (fig. 8)."""
     from ..errors import RunError
+    from ..files import write_atomic
     from ..plans import sensitivity as S
 
+    kinds = kinds_of(ctx)
     study = S.runs(profile=profile, seed=seed)
     if dry_run:
-        _dry_run(study, out_dir, profile, seed, as_json, template_root)
+        _dry_run(study, out_dir, profile, seed, as_json, template_root, kinds)
         return
-    not_ok = _execute(study, out_dir, workers, timeout, retries, as_json, template_root)
-    frame = S.collect(study, out_dir, template_root)
+    not_ok = _execute(study, out_dir, workers, timeout, retries, as_json, template_root, kinds)
+    frame = S.collect(study, out_dir, template_root, kinds)
     doc = S.analyse(frame)
     folder = _study_dir(out_dir, profile, seed)
     folder.mkdir(parents=True, exist_ok=True)
@@ -91,9 +94,7 @@ def sensitivity(ctx, profile, seed, workers, timeout, retries, out_dir, dry_run,
     doc.update(profile=profile, seed=seed, runs=len(study), not_ok=not_ok,
                files={"results": str(folder / "results.csv"), "design": str(folder / "design.csv"),
                       "effects": str(folder / "effects.json"), "pareto": str(png) if png else None})
-    tmp = folder / "effects.json.tmp"
-    tmp.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-    tmp.replace(folder / "effects.json")
+    write_atomic(folder / "effects.json", json.dumps(doc, indent=1) + "\n")
     click.echo(json.dumps(doc, indent=1) if as_json else render(doc))
     incomplete = [n for n, r in doc["responses"].items() if not r.get("complete")]
     if incomplete:

@@ -137,16 +137,17 @@ def effects(y, factors=FACTORS, alpha: float = ALPHA) -> dict:
             "effects": sorted(rows, key=lambda r: -abs(r["t"]))}
 
 
-def collect(study_runs: list[definitions.PlanRun], out_dir, template_root=None):
+def collect(study_runs: list[definitions.PlanRun], out_dir, template_root=None, kinds=None):
     """The study's results table (results.row per run, plus its design row), from the runner's files."""
     import pandas as pd
 
-    from ..engine import runner
+    from ..engine import identity
+    from ..engine.kinds import KINDS
     from . import results
 
     rows = []
     for run in study_runs:
-        path = runner.plan_run(run.spec, template_root).result_path(out_dir)
+        path = identity.plan_run(run.spec, template_root, kinds or KINDS).result_path(out_dir)
         props = results._props(path) if path.exists() else {"status": results.MISSING,
                                                              "reason": "no result.h5 yet"}
         rows.append(dict(results.row(run, props, key=path.parent.name), design_row=run.params["design_row"]))
