@@ -188,6 +188,13 @@ CASES = [
     ("fit-to-in-proc", ["fit", "C", "--out", "header_only", "--to", "/proc/slt-x"], 3,
      ["--to /proc/slt-x: cannot create"]),
     ("fit-bad-spec", ["fit", "Q"], 2, ["unknown plan 'Q'"]),
+    # -- sensitivity: options, paths, set-up -----------------------------------------------------
+    ("sensitivity-profile", ["sensitivity", "--profile", "huge", "--dry-run"], 2, ["'--profile'", "'huge'"]),
+    ("sensitivity-workers", ["sensitivity", "--workers", "0"], 2, ["'--workers'", "0"]),
+    ("sensitivity-out-in-sys", ["sensitivity", "--profile", "smoke", "--out", "/sys/slt-x"], 3,
+     ["--out /sys/slt-x: cannot create"]),
+    ("sensitivity-bad-yade-pythonpath", ["sensitivity", "--profile", "smoke", "--out", "o"], 3,
+     ["/nonexistent/yade/py", "SLT_YADE_PYTHONPATH"], BAD_PYTHONPATH),
     # -- export: damaged reports, options, paths ---------------------------------------------
     ("export-missing-report", ["export", "nope.json"], 2, ["nope.json: no such report"]),
     ("export-damaged-report", ["export", "bad.json"], 2, ["bad.json: not a readable report.json"]),

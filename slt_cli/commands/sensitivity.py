@@ -48,10 +48,11 @@ def _execute(study, out_dir, workers, timeout, retries, quiet, template_root, ki
 
     from ..engine.profile import YadeProfile
     from ..engine.executor import execute, make_executor
+    from ..options import ensure_folder
 
     yade = YadeProfile.load()
     yade.check()
-    out_dir.mkdir(parents=True, exist_ok=True)
+    ensure_folder(out_dir, "--out")
     bar = tqdm(total=len(study), file=sys.stderr, unit="run", desc="sensitivity", disable=quiet)
     outcomes = execute([(r.plan, r.spec) for r in study], out_dir, make_executor(workers), profile=yade,
                        timeout=timeout, retries=retries, template_root=template_root,
