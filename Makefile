@@ -29,7 +29,7 @@ $(APT_STAMP):
 $(PIP_STAMP): pyproject.toml
 	@[ -x $(BIN)/python ] || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[test]'
+	$(BIN)/pip install -q -e '.[test,cluster]'
 	@touch $@
 
 # The fast-profile checks (paper cross-check, loading-rate halving) take minutes each: test-slow runs them.

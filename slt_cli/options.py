@@ -1,9 +1,10 @@
 """Options shared by several subcommands (as rasterio's ``rio`` keeps them), so that
-``--profile``, ``--seed``, ``--out``, ``--timeout``, ``--workers`` and ``--json`` mean the
-same thing, with the same types and defaults, wherever they appear."""
+``--profile``, ``--seed``, ``--out``, ``--timeout``, ``--workers``, ``--executor`` and
+``--json`` mean the same thing, with the same types and defaults, wherever they appear."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import click
@@ -65,3 +66,45 @@ def ensure_folder(path: Path, option: str) -> Path:
         why = err.strerror or type(err).__name__
         raise SetupError(f"{option} {path}: cannot create or write the folder ({why})") from None
     return path
+
+
+SCHEDULER_ENV = "SLT_DASK_SCHEDULER"
+SCHEDULER_OPTION = "scheduler"
+
+
+def executor_options(f):
+    """``--executor local|dask``, ``--scheduler ADDRESS`` (or $SLT_DASK_SCHEDULER) and
+    ``--dashboard``, handed to the command as one ``executor`` argument (an ExecutorChoice;
+    ``executor.make(workers)`` builds it).  docs/cluster.md."""
+    from .engine.executor import EXECUTORS, ExecutorChoice
+
+    @functools.wraps(f)
+    def wrapper(*args, executor, scheduler, dashboard, **kwargs):
+        if executor != "dask" and dashboard:
+            raise click.UsageError("--dashboard needs --executor dask")
+        if executor != "dask" and scheduler and _given(SCHEDULER_OPTION):
+            raise click.UsageError("--scheduler needs --executor dask")
+        choice = ExecutorChoice(executor, scheduler if executor == "dask" else None, dashboard)
+        return f(*args, executor=choice, **kwargs)
+
+    options = [
+        click.option("--executor", type=click.Choice(EXECUTORS), default="local", show_default=True,
+                     help="Where runs execute: a pool on this machine, or Dask (a LocalCluster of "
+                          "--workers processes on 127.0.0.1, or the cluster of --scheduler)."),
+        click.option("--scheduler", SCHEDULER_OPTION, metavar="ADDRESS", envvar=SCHEDULER_ENV,
+                     default=None, help="With --executor dask: join the Dask cluster whose scheduler is "
+                                        f"at ADDRESS, e.g. tcp://10.0.0.5:8786 [env {SCHEDULER_ENV}]; "
+                                        "the run folder must be shared with its workers."),
+        click.option("--dashboard", is_flag=True,
+                     help="With --executor dask and no --scheduler: serve Dask's dashboard on "
+                          "127.0.0.1 (needs bokeh)."),
+    ]
+    for option in reversed(options):
+        wrapper = option(wrapper)
+    return wrapper
+
+
+def _given(name: str) -> bool:
+    """True if the option was on the command line (not from its environment variable)."""
+    ctx = click.get_current_context()
+    return ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE

@@ -49,6 +49,7 @@ class Settings:
     timeout: float | None = None
     template_root: str | None = None
     kinds: object = KINDS  # the registry the runner asks for a spec's packing, template and context
+    executor: object = None  # engine.executor.ExecutorChoice (--executor); None: the local pool
 
     def as_dict(self) -> dict:
         return {"profile": self.profile, "seed": self.seed, "seeds": self.seed_list(), "tolerance": self.tolerance,
@@ -151,9 +152,10 @@ class Verification:
         if not [spec for _, spec in items
                 if not runner.is_done(spec, self.s.out, self.s.template_root, self.s.kinds)]:
             return
+        from ..engine.executor import check_yade
         if self._yade is None:
             self._yade = YadeProfile.load()
-        self._yade.check()
+        check_yade(self._yade, self._executor_())  # on a worker, when the cluster is not ours
         self._checked = True
 
     def _planned(self, spec: dict):
@@ -167,8 +169,8 @@ class Verification:
 
     def _executor_(self):
         if self._executor is None:
-            from ..engine.executor import LocalExecutor
-            self._executor = LocalExecutor(self.s.workers)
+            from ..engine.executor import make_executor
+            self._executor = make_executor(self.s.workers, self.s.executor)
         return self._executor
 
     def evaluate(self, name: str, micro: dict, *, base, seeds, full) -> Point:

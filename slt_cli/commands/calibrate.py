@@ -17,8 +17,8 @@ import click
 
 from .. import export
 from ..files import write_atomic
-from ..options import (ensure_folder, json_option, kinds_of, out_option, profile_option, seed_option,
-                       timeout_option, workers_option)
+from ..options import (ensure_folder, executor_options, json_option, kinds_of, out_option, profile_option,
+                       seed_option, timeout_option, workers_option)
 
 def _tolerance(ctx, param, value):
     if value is None:
@@ -72,6 +72,7 @@ def folder_name(name: str) -> str:
 @profile_option(None, "Specimen profile of the simulations [default: options.profile, else fast].")
 @seed_option(None, "Packing seed [default: options.seed, else 1].")
 @workers_option
+@executor_options
 @out_option("Output folder of the runs (shared with run-plan: finished runs are reused).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Folder for report.md, report.json and the figures [default: OUT/calibrate/<name>/<profile>].")
@@ -89,8 +90,8 @@ def folder_name(name: str) -> str:
                    "<= 0.6 [default: options.bond_range, else 0].")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
-def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, out_dir, report_dir, timeout,
-              max_iter, max_runs, n_seeds, tolerance, bond_range, template_root):
+def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, executor, out_dir, report_dir,
+              timeout, max_iter, max_runs, n_seeds, tolerance, bond_range, template_root):
     """Calibrate contact-bond micro-parameters for the rock described in FILE.yaml."""
     from .. import inputs
     from ..calibrate import calibrate as run_calibration
@@ -114,7 +115,7 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
                           max_runs=o.max_runs if max_runs is None else max_runs, kk_free=o.adjust_kk,
                           bond_range=o.bond_range if bond_range is None else bond_range,
                           workers=workers, out=out_dir, timeout=timeout, template_root=template_root,
-                          kinds=kinds_of(ctx))
+                          kinds=kinds_of(ctx), executor=executor)
     ensure_folder(out_dir, "--out")
     # keyed by profile: a rerun at another profile does not overwrite this one
     report_dir = (ensure_folder(report_dir, "--report") if report_dir

@@ -13,15 +13,15 @@ from pathlib import Path
 
 import click
 
-from ..options import (ensure_folder, json_option, kinds_of, out_option, profile_option, seed_option,
-                       timeout_option, workers_option)
+from ..options import (ensure_folder, executor_options, json_option, kinds_of, out_option, profile_option,
+                       seed_option, timeout_option, workers_option)
 
 from ..engine import runner
 from ..engine.kinds import KINDS
 from ..engine.profile import YadeProfile
 from ..errors import Interrupted, RunError
 from ..engine import costs
-from ..engine.executor import execute, make_executor
+from ..engine.executor import check_yade, describe, execute
 from ..plans import definitions, results
 from ..units import fmt_duration
 
@@ -116,6 +116,7 @@ def _summary(outcomes, cached_failed, interrupted=False) -> dict:
 @click.argument("spec")
 @profile_option()
 @workers_option
+@executor_options
 @click.option("--dry-run", is_flag=True, help="List the runs, how many are done, and the time left.")
 @timeout_option
 @click.option("--retries", type=click.IntRange(0), default=0, show_default=True,
@@ -125,7 +126,7 @@ def _summary(outcomes, cached_failed, interrupted=False) -> dict:
 @json_option("Machine-readable output on stdout.")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
-def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_dir, as_json,
+def run_plan(ctx, spec, profile, workers, executor, dry_run, timeout, retries, seed, out_dir, as_json,
              template_root):
     """Run plans SPEC: `A`, `A..I`, `A,C,F` or `BR`; finished runs are kept and never rerun."""
     kinds = kinds_of(ctx)
@@ -146,7 +147,8 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
 
     ensure_folder(out_dir, "--out")
     yade = YadeProfile.load()
-    yade.check()
+    if executor.scheduler is None:
+        yade.check()  # the runs run here; on a joined cluster YADE is checked on a worker, below
     todo = [(plan, r["planned"]) for (plan, _), r in zip(items, rows) if not r["done"]]
     cached_failed = []
     for (plan, _), r in zip(items, rows):
@@ -157,29 +159,15 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
                                       "status": st["status"], "reason": st["reason"],
                                       "log": str(out_dir / "runs" / r["key"] / runner.LOG),
                                       "cached": True})
-    if not as_json:
-        click.echo(f"{len(rows)} runs in {spec}: {len(rows) - len(todo)} already done, "
-                   f"{len(todo)} to run on {workers} workers -> {out_dir}", err=True)
-
-    from .. import progress
-    bar = progress.runs_bar(len(todo), f"run-plan {spec}", progress.shown(as_json))
-    failures = Counter()
-
-    def on_result(outcome):
-        if not outcome.result.ok:
-            failures[outcome.result.status] += 1
-            bar.set_postfix_str(", ".join(f"{k} {v}" for k, v in failures.items()))
-        bar.update(1)
-
     try:
-        outcomes = execute(todo, out_dir, make_executor(workers), profile=yade, timeout=timeout,
-                           retries=retries, template_root=template_root, on_result=on_result, kinds=kinds)
+        outcomes = _execute_todo(todo, executor, workers, yade, banner=None if as_json else (
+            f"{len(rows)} runs in {spec}: {len(rows) - len(todo)} already done, {len(todo)} to run on"),
+            desc=f"run-plan {spec}", out_dir=out_dir, timeout=timeout, retries=retries,
+            template_root=template_root, kinds=kinds)
     except KeyboardInterrupt:
         finished = sum(r["planned"].result_path(out_dir).exists() for r in rows)
         raise Interrupted(f"{finished} of {len(items)} runs finished and kept; "
                           "rerun the same command to resume") from None
-    finally:
-        bar.close()
 
     summary = _summary(outcomes, cached_failed)
     summary["tables"] = _consolidate(sorted({p for p, _ in items}), out_dir, quiet=as_json,
@@ -197,6 +185,29 @@ def run_plan(ctx, spec, profile, workers, dry_run, timeout, retries, seed, out_d
     if summary["failed"]:
         raise RunError(f"{len(summary['failed'])} of {len(items)} runs did not finish ok (listed above); "
                        "rerun the same command to retry timed-out and crashed runs")
+
+
+def _execute_todo(todo, executor, workers, yade, banner, desc, out_dir, **kw) -> list:
+    """Run what is left on the chosen executor, with a progress bar whose ETA comes from the
+    futures as they complete; no executor is started when nothing is left."""
+    if not todo:
+        if banner:
+            click.echo(f"{banner} {workers} workers -> {out_dir}", err=True)
+        return []
+    from .. import progress
+    failures = Counter()
+    with executor.make(workers) as ex:
+        check_yade(yade, ex)
+        if banner:
+            click.echo(f"{banner} {describe(ex)} -> {out_dir}", err=True)
+        with progress.runs_bar(len(todo), desc, progress.shown(banner is None)) as bar:
+            def on_result(outcome):
+                if not outcome.result.ok:
+                    failures[outcome.result.status] += 1
+                    bar.set_postfix_str(", ".join(f"{k} {v}" for k, v in failures.items()))
+                bar.update(1)
+
+            return execute(todo, out_dir, ex, profile=yade, on_result=on_result, **kw)
 
 
 def _consolidate(plans, out_dir: Path, quiet: bool, profile: str, seed: int) -> dict:

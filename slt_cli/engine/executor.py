@@ -3,9 +3,9 @@
 Anything with ``submit(fn, *args, **kwargs) -> Future``, ``map`` and ``shutdown`` (a
 ``concurrent.futures.Executor``) can run a plan: the local pool of worker threads
 (the work itself is a subprocess, so threads do not fight over the GIL), a
-synchronous executor for tests, or later a Dask ``Client.get_executor()``, since
-``runner.run_one`` is a module-level function of picklable arguments and returns a
-picklable dataclass.  See docs/runner.md.
+synchronous executor for tests, or a Dask cluster (``dask_executor.DaskExecutor``, on
+``Client.get_executor()``), since ``runner.run_one`` is a module-level function of picklable
+arguments and returns a picklable dataclass.  See docs/runner.md and docs/cluster.md.
 """
 
 from __future__ import annotations
@@ -73,8 +73,48 @@ class SyncExecutor(Executor):
 FakeScheduler = SyncExecutor
 
 
-def make_executor(workers: int = DEFAULT_WORKERS) -> Executor:
-    return LocalExecutor(workers)
+EXECUTORS = ("local", "dask")
+
+
+@dataclass(frozen=True)
+class ExecutorChoice:
+    """Which executor a command runs on (``--executor``, ``--scheduler``, ``--dashboard``)."""
+
+    kind: str = "local"
+    scheduler: str | None = None  # a Dask scheduler's address: join its cluster
+    dashboard: bool = False       # the LocalCluster's dashboard, on 127.0.0.1
+
+    def make(self, workers: int = DEFAULT_WORKERS) -> Executor:
+        return make_executor(workers, self)
+
+
+def make_executor(workers: int = DEFAULT_WORKERS, choice: ExecutorChoice | None = None) -> Executor:
+    """The local pool, or a Dask cluster (a LocalCluster of ``workers``, or ``choice.scheduler``'s)."""
+    choice = choice or ExecutorChoice()
+    if choice.kind == "local":
+        return LocalExecutor(workers)
+    if choice.kind != "dask":
+        raise SetupError(f"--executor {choice.kind}: unknown; choose one of {', '.join(EXECUTORS)}")
+    try:
+        from .dask_executor import DaskExecutor
+    except ImportError as err:
+        raise SetupError(f"--executor dask needs Dask's distributed ({err}); "
+                         "install it with `make setup` (pip install -e '.[cluster]')") from err
+    return DaskExecutor(workers, scheduler=choice.scheduler, dashboard=choice.dashboard)
+
+
+def check_yade(profile: YadeProfile, executor: Executor) -> None:
+    """YADE must work where the runs run: here, or on a worker of a cluster slt joined."""
+    check = getattr(executor, "check_yade", None)
+    if check is not None:
+        check(profile)
+    else:
+        profile.check()
+
+
+def describe(executor: Executor) -> str:
+    describe_ = getattr(executor, "describe", None)
+    return describe_() if describe_ is not None else f"{getattr(executor, 'workers', '?')} workers"
 
 
 # -- the plan loop ---------------------------------------------------------------------------

@@ -26,7 +26,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import folder_lock, templates
+from . import folder_lock, lifetime, templates
 from ..errors import SetupError
 from ..files import write_atomic
 from .identity import (FAILURE, LOCK, LOG, PACKING, RESULT, SCRIPT, SPEC, Planned,  # noqa: F401 (API)
@@ -192,7 +192,8 @@ def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | No
         try:
             proc = subprocess.Popen(profile.command(SCRIPT), cwd=folder, env=profile.env(),
                                     stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                                    start_new_session=True, pass_fds=(lock_fd,))
+                                    start_new_session=True, pass_fds=(lock_fd,),
+                                    preexec_fn=lifetime.preexec_fn())
         except OSError as err:
             raise SetupError(f"cannot start {profile.python}: {err}; run `slt doctor`") from err
         with _ACTIVE_LOCK:

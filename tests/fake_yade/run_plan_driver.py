@@ -24,4 +24,5 @@ signal.signal(signal.SIGINT, signal.default_int_handler)
 
 from slt_cli.cli import main  # noqa: E402
 
-main(sys.argv[1:], obj={"kinds": scene.KINDS})
+if __name__ == "__main__":  # a Dask worker spawned from this process imports it again
+    main(sys.argv[1:], obj={"kinds": scene.KINDS})
