@@ -71,6 +71,16 @@ def test_an_unreachable_scheduler_is_one_error_line(fake_yade, tmp_path, monkeyp
     assert "Traceback" not in res.output
 
 
+def test_the_dashboard_without_bokeh_is_one_error_line(fake_yade, tmp_path, monkeypatch):  # noqa: F811
+    import importlib.util
+    if importlib.util.find_spec("bokeh") is not None:
+        pytest.skip("bokeh is installed here")
+    monkeypatch.setattr(rp, "expand_spec", lambda spec_str, profile, seed: small_plan(2))
+    monkeypatch.setattr(rp, "_consolidator", lambda: None)
+    res = run_cli("T", "--executor", "dask", "--dashboard", "--out", str(tmp_path / "out"))
+    assert res.exit_code == 3 and "slt: error: --dashboard needs bokeh" in res.output, res.output
+
+
 # -- the same results -----------------------------------------------------------------------------
 def test_plan_c_on_a_local_cluster_gives_the_local_pools_table(fake_yade, tmp_path):  # noqa: F811
     tables = {}
