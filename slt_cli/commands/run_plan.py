@@ -197,9 +197,10 @@ def _execute_todo(todo, executor, workers, yade, banner, desc, out_dir, **kw) ->
     from .. import progress
     failures = Counter()
     with executor.make(workers) as ex:
-        check_yade(yade, ex)
         if banner:
             click.echo(f"{banner} {describe(ex)} -> {out_dir}", err=True)
+        if executor.scheduler is not None:
+            check_yade(yade, ex)  # waits for the cluster's first worker
         with progress.runs_bar(len(todo), desc, progress.shown(banner is None)) as bar:
             def on_result(outcome):
                 if not outcome.result.ok:
