@@ -108,7 +108,7 @@ def markdown(conditions: dict, rows: list[dict]) -> str:
              "overhead = idle worker time / Σ task time; "
              "gap = on one worker, from a task's end to its next task's start. Goal (issue 13): overhead "
              "< 5 %, pool ≥ 90 % busy.", ""]
-    lines += [f"- {k}: {v}" for k, v in conditions.items()] + [""]
+    lines += [f"- {v}" if k.startswith("note") else f"- {k}: {v}" for k, v in conditions.items()] + [""]
     lines += ["| " + " | ".join(head) + " |", "| " + " | ".join("---" for _ in head) + " |"]
     local = {r["workload"]: r for r in rows if r["executor"] == "local"}
     for r in rows:
@@ -168,10 +168,12 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default=None, help="append the measurements (one JSON line each) here")
     ap.add_argument("--md", default=None, help="splice the section into this markdown file")
     ap.add_argument("--from-json", default=None, help="only write --md from these JSON lines")
+    ap.add_argument("--note", action="append", default=[], help="a line for the section's conditions")
     args = ap.parse_args(argv)
     if args.from_json:
         lines = [json.loads(x) for x in Path(args.from_json).read_text().splitlines() if x.strip()]
-        splice(Path(args.md), markdown(lines[0]["conditions"], [x["row"] for x in lines]))
+        conditions = {**lines[0]["conditions"], **{f"note {i + 1}": n for i, n in enumerate(args.note)}}
+        splice(Path(args.md), markdown(conditions, [x["row"] for x in lines]))
         return 0
     root = Path(args.dir or tempfile.mkdtemp(prefix="slt-executors-")).resolve()
     template_root = _fake(args.fake_sleep, root) if args.fake_sleep is not None else None
