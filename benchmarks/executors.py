@@ -67,14 +67,14 @@ class Timed(Executor):
         self.inner.shutdown(wait=wait, cancel_futures=cancel_futures)
 
 
-def measure(kind: str, items, out: Path, workers: int, template_root=None) -> dict:
+def measure(kind: str, items, out: Path, workers: int, **kw) -> dict:
     from slt_cli.plans.executor import ExecutorChoice, execute
     t0 = time.time()
     inner = ExecutorChoice(kind).make(workers)
     started = time.time()
     ex = Timed(inner)
     with ex:
-        outcomes = execute(items, out, ex, template_root=template_root)
+        outcomes = execute(items, out, ex, **kw)
         finished = time.time()
     closed = time.time()
     tasks = sorted(ex.tasks, key=lambda t: t["start"])
@@ -144,17 +144,13 @@ def kept_section(doc: Path, new_text: str) -> str:
 
 
 def _fake(sleep: float, root: Path):
-    """The fake YADE on every process (this one, and Dask workers through a preload)."""
+    """The fake YADE and its fixture kinds (which travel to Dask workers with each task)."""
     sys.path.insert(0, str(ROOT / "tests"))
-    import dask
     from fake_yade import scene
-    from fake_yade.dask_preload import PRELOAD
     from fake_yade.fixtures import TEMPLATE_ROOT, FakeYade
     fake = FakeYade(root / "fake").configure(mode="slow", sleep=sleep)
     os.environ.update(fake.env())
-    scene.install_plain()
-    dask.config.set({"distributed.worker.preload": [str(PRELOAD)]})
-    return TEMPLATE_ROOT
+    return {"template_root": TEMPLATE_ROOT, "kinds": scene.KINDS}
 
 
 def main(argv=None) -> int:
@@ -176,7 +172,7 @@ def main(argv=None) -> int:
         splice(Path(args.md), markdown(conditions, [x["row"] for x in lines]))
         return 0
     root = Path(args.dir or tempfile.mkdtemp(prefix="slt-executors-")).resolve()
-    template_root = _fake(args.fake_sleep, root) if args.fake_sleep is not None else None
+    kw = _fake(args.fake_sleep, root) if args.fake_sleep is not None else {}
     from slt_cli.plans import definitions
     items = [(str(p), s) for p, s in definitions.expand(args.plan, profile=args.profile, seed=1)]
     workload = (f"plan {args.plan} {args.profile}, "
@@ -184,7 +180,7 @@ def main(argv=None) -> int:
     conditions = {"machine": f"{os.cpu_count()} CPUs", "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                   "git commit": os.popen(f"git -C {ROOT} rev-parse --short HEAD").read().strip()}
     for kind in args.executors.split(","):
-        row = {"workload": workload, **measure(kind, items, root / kind, args.workers, template_root)}
+        row = {"workload": workload, **measure(kind, items, root / kind, args.workers, **kw)}
         print(json.dumps(row), flush=True)
         if args.json:
             with open(args.json, "a") as fh:

@@ -80,7 +80,7 @@ def local_cluster(workers: int, dashboard: bool = False) -> distributed.LocalClu
             n_workers=workers, threads_per_worker=1, processes=True, host=LOCALHOST,
             dashboard_address=DASHBOARD_ADDRESS if dashboard else None, worker_dashboard_address=None,
             scheduler_kwargs=None if dashboard else {"dashboard_address": f"{LOCALHOST}:0"},
-            memory_limit=0, silence_logs=logging.ERROR)
+            memory_limit=0, silence_logs=logging.CRITICAL)  # a worker's fate reaches slt through its futures
 
 
 def connect(scheduler: str) -> distributed.Client:
