@@ -2,7 +2,7 @@
 
     .venv/bin/python -m benchmarks.executors --plan C --profile smoke --workers 2 [--fake-sleep 1.0]
 
-Each executor runs the plan in a fresh folder through ``plans.executor.execute`` (what
+Each executor runs the plan in a fresh folder through ``engine.executor.execute`` (what
 ``slt run-plan`` runs).  Every task is timed on the worker, around ``run_one`` /
 ``ensure_packing``, so:
 
@@ -68,7 +68,7 @@ class Timed(Executor):
 
 
 def measure(kind: str, items, out: Path, workers: int, **kw) -> dict:
-    from slt_cli.plans.executor import ExecutorChoice, execute
+    from slt_cli.engine.executor import ExecutorChoice, execute
     t0 = time.time()
     inner = ExecutorChoice(kind).make(workers)
     started = time.time()
@@ -101,7 +101,7 @@ def markdown(conditions: dict, rows: list[dict]) -> str:
     head = ["executor", "workload", "runs (statuses)", "cluster start s", "plan wall s", "Σ task s",
             "busy fraction", "idle per task s", "overhead", "gap mean / max s", "vs local wall"]
     lines = [BEGIN, "## Dask against the local pool (measured)", "",
-             "`benchmarks/executors.py`: the same plan through `plans.executor.execute` on each executor, "
+             "`benchmarks/executors.py`: the same plan through `engine.executor.execute` on each executor, "
              "fresh folders, every task timed on its worker around `run_one`. Plan wall runs from the first "
              "submit to the last result (the LocalCluster's start-up is its own column). Busy fraction = "
              "Σ task time / (workers × plan wall); idle per task = (workers × plan wall − Σ task) / tasks; "

@@ -5,7 +5,7 @@ or SIGTERM.  A Dask worker can die without running any of that (killed, node los
 scheduler then gives its runs to another worker, and an orphaned YADE left running would
 rename its ``result.h5.tmp`` over the name the new attempt is writing, so a partial file
 could look finished.  ``die_with_worker()`` (called on every Dask worker by
-plans/dask_executor.py) makes each run started afterwards get SIGKILL when the thread
+engine/dask_executor.py) makes each run started afterwards get SIGKILL when the thread
 waiting on it dies: Linux's prctl(PR_SET_PDEATHSIG), which survives the exec of YADE's
 interpreter.  Elsewhere it is a no-op.
 """
