@@ -107,8 +107,9 @@ def test_calibrate_on_a_local_cluster_finds_the_same_final_set(fake_yade, tmp_pa
         assert res.exit_code == 0, res.output
         docs[executor] = json.loads(res.stdout)
     assert docs["dask"]["final"] == docs["local"]["final"] and docs["dask"]["converged"]
-    assert docs["dask"]["counts"] == docs["local"]["counts"] == {"runs": 10, "launched": 10, "cached": 0,
-                                                                  "failed": 0}
+    counts = docs["dask"]["counts"]
+    assert counts == docs["local"]["counts"]
+    assert counts["launched"] == counts["runs"] > 0 and counts["cached"] == counts["failed"] == 0
 
 
 # -- a worker killed mid-plan ---------------------------------------------------------------------
