@@ -80,9 +80,10 @@ SIGMA_N_TOL = 0.05  # |sigma_n / target - 1| held by the pressure platen up to t
 
 
 def test_shear_smoke_holds_10_mpa_through_the_peak(out):
-    """10 MPa on the shear box (the fast profile's 2 MPa failed to settle with the old velocity servo);
-    budget 30 s (measured ~7-14 s wall under load)."""
-    r, m = run_test(out, "shear", loading={"normal_stress": 10e6}, timeout=30)
+    """10 MPa on the shear box (the fast profile's 2 MPa failed to settle with the old velocity servo).
+    The timeout only guards against a hang: the run's cost (~7-14 s wall, 45-60 s on a machine loaded 9x)
+    is a benchmark's business (make bench), not a test's."""
+    r, m = run_test(out, "shear", loading={"normal_stress": 10e6}, timeout=600)
     assert m["status"] == "ok", m["reason"]
     assert m["stop_reason"] == "post-peak"
     assert abs(m["normal_stress_at_peak"] / 10e6 - 1) < SIGMA_N_TOL
@@ -90,7 +91,6 @@ def test_shear_smoke_holds_10_mpa_through_the_peak(out):
     with h5py.File(r.path) as f:
         tau, sigma = f["series/shear_stress"][...], f["series/normal_stress"][...]
         assert f["specimen"].attrs["settle_transits"] < 15  # ramp 5 + hold 2 transits when well behaved
-        assert f.attrs["wall_time"] < 30
     ipk = int(np.argmax(tau))
     assert np.max(np.abs(sigma[: ipk + 1] / 10e6 - 1)) < SIGMA_N_TOL  # every sample up to the peak
     assert m["tau_peak"] > 0.42 * 20e6  # the normal stress adds friction to the cohesion
