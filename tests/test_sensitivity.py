@@ -89,3 +89,18 @@ def test_sensitivity_end_to_end_on_the_fake_yade(fake_yade, tmp_path):  # noqa: 
     n_calls = len(fake_yade.calls())
     res = CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})  # resumes: nothing runs again
     assert res.exit_code == 0 and len(fake_yade.calls()) == n_calls
+
+
+def test_sensitivity_on_a_local_cluster_gives_the_local_pools_effects(fake_yade, tmp_path):  # noqa: F811
+    """--executor dask runs the same 60 runs as the local pool, into another folder, with the same effects."""
+    fake_yade.configure(sleep=0.0)
+    docs = {}
+    for executor in ("local", "dask"):
+        args = ["sensitivity", "--profile", "smoke", "--out", str(tmp_path / executor), "--template-root",
+                TEMPLATE_ROOT, "--json", "--executor", executor, "--workers", "2"]
+        res = CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})
+        assert res.exit_code == 0, res.output
+        docs[executor] = json.loads(res.stdout)
+    assert docs["dask"]["responses"] == docs["local"]["responses"]
+    tests = [c for c in fake_yade.calls() if c["kind"] != "packing"]
+    assert len(tests) == 120 and len({c["output"] for c in tests}) == 120  # 60 per folder, none twice

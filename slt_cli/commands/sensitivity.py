@@ -13,8 +13,8 @@ from pathlib import Path
 
 import click
 
-from ..options import (json_option, kinds_of, out_option, profile_option, seed_option, timeout_option,
-                       workers_option)
+from ..options import (executor_options, json_option, kinds_of, out_option, profile_option, seed_option,
+                       timeout_option, workers_option)
 
 
 def _study_dir(out_dir: Path, profile: str, seed: int) -> Path:
@@ -43,21 +43,25 @@ def _dry_run(study, out_dir, profile, seed, as_json, template_root, kinds) -> No
         click.echo(f"  {f['label']:<10} low {f['low']:g}  high {f['high']:g}  ({f['note']})")
 
 
-def _execute(study, out_dir, workers, timeout, retries, quiet, template_root, kinds) -> int:
+def _execute(study, out_dir, executor, workers, timeout, retries, quiet, template_root, kinds) -> int:
     from tqdm import tqdm
 
     from ..engine.profile import YadeProfile
-    from ..engine.executor import execute, make_executor
+    from ..engine.executor import check_yade, execute
     from ..options import ensure_folder
 
     yade = YadeProfile.load()
-    yade.check()
+    if executor.scheduler is None:
+        yade.check()  # the runs run here; on a joined cluster YADE is checked on a worker, below
     ensure_folder(out_dir, "--out")
-    bar = tqdm(total=len(study), file=sys.stderr, unit="run", desc="sensitivity", disable=quiet)
-    outcomes = execute([(r.plan, r.spec) for r in study], out_dir, make_executor(workers), profile=yade,
-                       timeout=timeout, retries=retries, template_root=template_root,
-                       on_result=lambda o: bar.update(1), kinds=kinds)
-    bar.close()
+    with executor.make(workers) as ex:
+        if executor.scheduler is not None:
+            check_yade(yade, ex)
+        bar = tqdm(total=len(study), file=sys.stderr, unit="run", desc="sensitivity", disable=quiet)
+        outcomes = execute([(r.plan, r.spec) for r in study], out_dir, ex, profile=yade,
+                           timeout=timeout, retries=retries, template_root=template_root,
+                           on_result=lambda o: bar.update(1), kinds=kinds)
+        bar.close()
     return sum(1 for o in outcomes if not o.result.ok)
 
 
@@ -65,6 +69,7 @@ def _execute(study, out_dir, workers, timeout, retries, quiet, template_root, ki
 @profile_option()
 @seed_option()
 @workers_option
+@executor_options
 @timeout_option
 @click.option("--retries", type=click.IntRange(0), default=0, show_default=True,
               help="Relaunches of a run that timed out or crashed, within this invocation.")
@@ -73,7 +78,8 @@ def _execute(study, out_dir, workers, timeout, retries, quiet, template_root, ki
 @json_option("Machine-readable output on stdout.")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
-def sensitivity(ctx, profile, seed, workers, timeout, retries, out_dir, dry_run, as_json, template_root):
+def sensitivity(ctx, profile, seed, workers, executor, timeout, retries, out_dir, dry_run, as_json,
+                template_root):
     """Plackett-Burman sensitivity of sigma_t, fc, E, nu, c and phi to the micro-parameters (fig. 8)."""
     from ..errors import RunError
     from ..files import write_atomic
@@ -84,7 +90,7 @@ def sensitivity(ctx, profile, seed, workers, timeout, retries, out_dir, dry_run,
     if dry_run:
         _dry_run(study, out_dir, profile, seed, as_json, template_root, kinds)
         return
-    not_ok = _execute(study, out_dir, workers, timeout, retries, as_json, template_root, kinds)
+    not_ok = _execute(study, out_dir, executor, workers, timeout, retries, as_json, template_root, kinds)
     frame = S.collect(study, out_dir, template_root, kinds)
     doc = S.analyse(frame)
     folder = _study_dir(out_dir, profile, seed)
