@@ -137,3 +137,14 @@ def test_only_the_walls_a_test_needs():
     assert "set_up()" in render("tension") and "set_up(carve=carve_disc)" in render("brazilian")
     assert "walls_on" not in render("tension") + render("brazilian") + render("shear")
     assert render("shear").count("box((") == 6
+
+
+def test_hex_packing_rules():
+    s = scenes.test_spec("tension", profile="smoke", packing="hex")
+    assert s["packing"] == "hex" and s["micro"]["ratio"] == 1.0
+    assert scenes.packing_spec(s)["lattice"] == "hex"
+    assert "packing" not in scenes.test_spec("ucs", profile="smoke")      # random: keys unchanged
+    with pytest.raises(InputError, match="ratio"):
+        scenes.test_spec("ucs", packing="hex", micro={"ratio": 1.67})
+    with pytest.raises(InputError, match="brazilian"):
+        scenes.test_spec("brazilian", packing="hex")

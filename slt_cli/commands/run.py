@@ -85,7 +85,8 @@ def _options(fn):
     return fn
 
 
-def build_spec(test, profile, seed, values: dict, elastic_only=False, numerics=None) -> dict:
+def build_spec(test, profile, seed, values: dict, elastic_only=False, numerics=None,
+               **options) -> dict:
     """The run's spec from CLI values (strings with units or None)."""
     micro, loading = {}, {}
     for table, target in ((MICRO_OPTIONS, micro), (LOADING_OPTIONS, loading)):
@@ -99,7 +100,7 @@ def build_spec(test, profile, seed, values: dict, elastic_only=False, numerics=N
         loading["elastic_only"] = 1.0
     try:
         return scenes.test_spec(test, micro=micro, loading=loading, profile=profile, seed=seed,
-                                numerics=numerics)
+                                numerics=numerics, **{k: v for k, v in options.items() if v is not None})
     except InputError as err:
         raise InputError(_as_option(str(err))) from None
 
@@ -154,18 +155,27 @@ def human(props: dict, kinds=KINDS) -> str:
 @click.argument("test", metavar="TEST", type=click.Choice(KINDS.names))
 @_options
 @click.option("--elastic-only", is_flag=True, help="ucs: stop once E and nu are measured (first damage); fc is then a lower bound")
+@click.option("--packing", type=click.Choice(scenes.OPTION_CHOICES["packing"]), default=None,
+              help="random (default) or hex: a regular hexagonal lattice of equal disks (ucs, tension, "
+                   "biaxial) whose E and nu have a closed form (docs/cbm-on-yade.md)")
+@click.option("--brazilian-loading", type=click.Choice(scenes.OPTION_CHOICES["brazilian_loading"]),
+              default=None, help=f"brazilian: load the disc by clamped jaws or by two flat walls "
+                                 f"(default {scenes.OPTIONS['brazilian_loading']}; docs/cbm-on-yade.md)")
+@click.option("--platen-friction", type=float, default=None, metavar="MU",
+              help="friction coefficient of the platens (ucs, biaxial) or the Brazilian walls (default 0)")
 @profile_option()
 @seed_option()
 @out_option()
 @timeout_option
 @json_option("Print the macro properties (SI) and the HDF5 path as JSON.")
-def run(test, elastic_only, profile, seed, out_dir, timeout, as_json, **values):
+def run(test, elastic_only, packing, brazilian_loading, platen_friction, profile, seed, out_dir, timeout, as_json, **values):
     """Run one simulated lab test TEST and print its macro properties."""
     from ..engine.parse import macro_properties
 
     from .. import progress
 
-    spec = build_spec(test, profile, seed, values, elastic_only=elastic_only)
+    spec = build_spec(test, profile, seed, values, elastic_only=elastic_only, packing=packing,
+                      brazilian_loading=brazilian_loading, platen_friction=platen_friction)
     ensure_folder(out_dir, "--out")
     show = progress.shown(as_json)
     seconds, how = _estimate(spec, out_dir) if show else (0.0, "")

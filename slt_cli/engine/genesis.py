@@ -28,11 +28,18 @@ GENESIS_DEFAULTS = {
     "max_steps": 200000,
 }
 MAX_POROSITY = 0.18
+LATTICES = ("hex",)  # "lattice": "hex" makes packing.py.j2 lay a hexagonal lattice of equal disks
 
 
 def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: int = 1,
-                 **overrides) -> dict:
-    """The normalized spec of one packing (SI); unknown keys are an error."""
+                 lattice: str | None = None, **overrides) -> dict:
+    """The normalized spec of one packing (SI); unknown keys are an error.
+
+    ``lattice="hex"``: the verification lattice (equal disks, ratio 1; its porosity is the lattice's).
+    A random packing's spec has no ``lattice`` key, so its key is what it was before lattices existed.
+    """
+    if lattice is not None:
+        return _lattice_spec(width, height, rmin, ratio, seed, lattice, overrides)
     unknown = sorted(set(overrides) - set(GENESIS_DEFAULTS))
     if unknown:
         raise InputError(f"unknown genesis parameter {unknown[0]!r}; known: "
@@ -55,6 +62,25 @@ def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: i
     if not 0.1 <= spec["porosity"] <= MAX_POROSITY:
         raise InputError(f"porosity {spec['porosity']} outside 0.1-{MAX_POROSITY}: frictionless genesis "
                          f"jams denser than n ~ 0.18 (n = 0.18 gave coordination 3.5)")
+    return spec
+
+
+def _lattice_spec(width, height, rmin, ratio, seed, lattice, overrides) -> dict:
+    from ..theory.lattice import POROSITY
+
+    if lattice not in LATTICES:
+        raise InputError(f"unknown lattice {lattice!r}; known: {', '.join(LATTICES)}")
+    if abs(ratio - 1.0) > 1e-9:
+        raise InputError(f"a {lattice} lattice has equal disks: ratio Rmax/Rmin must be 1, got {ratio}")
+    if not (width > 0 and height > 0 and rmin > 0 and 4 * rmin <= min(width, height) / 4):
+        raise InputError(f"a {width:g} x {height:g} m lattice of radius {rmin:g} m: sizes must be positive "
+                         f"and hold at least 4 disks across")
+    spec = {"kind": "packing", "lattice": lattice, "width": float(width), "height": float(height),
+            "rmin": float(rmin), "ratio": 1.0, "seed": int(seed)}
+    # the random genesis' keys too (unused by the lattice), so the template reads one set of constants
+    for k, v in GENESIS_DEFAULTS.items():
+        spec[k] = type(v)(overrides.get(k, v))
+    spec["porosity"] = round(POROSITY, 6)
     return spec
 
 

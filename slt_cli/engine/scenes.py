@@ -61,11 +61,26 @@ STRAIN_LIMIT = 6.0        # stop at this multiple of the estimated peak strain, 
 # their keys.  It becomes the scene's bond_gap, which is part of every run's key.
 BOND_RANGE_LIMIT = 2.0
 K_E_ESTIMATE = 1.5        # table 9 (ratio 1.67): E ~ E_c * RR * K_E
+# Options of a run beside micro, loading and numerics (strings or numbers; CLI: --packing,
+# --brazilian-loading, --platen-friction). A spec holds an option only when it differs from its default,
+# so the runs made before the option existed keep their keys.
+#   packing: "random" (the genesis of packing.py.j2) or "hex", the verification lattice of equal disks
+#     (docs/cbm-on-yade.md, "Verification packing");
+#   brazilian_loading: "jaws" (clamped arcs of disks at the poles) or "walls" (two flat walls, PFC's);
+#   platen_friction: friction coefficient of the loading platens / walls (ucs, biaxial, Brazilian walls).
+OPTIONS = {"packing": "random", "brazilian_loading": "jaws", "platen_friction": 0.0}
+OPTION_CHOICES = {"packing": ("random", "hex"), "brazilian_loading": ("jaws", "walls")}
+OPTION_TESTS = {"packing": ("ucs", "tension", "biaxial"), "brazilian_loading": ("brazilian",),
+                "platen_friction": ("ucs", "biaxial", "brazilian")}
+PACKINGS = OPTION_CHOICES["packing"]
 
 
 def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
-              profile: str = "fast", seed: int = 1, numerics: dict | None = None, kinds=KINDS) -> dict:
-    """The normalized spec of one lab test; unknown keys are an error, not ignored."""
+              profile: str = "fast", seed: int = 1, numerics: dict | None = None, kinds=KINDS,
+              **options) -> dict:
+    """The normalized spec of one lab test; unknown keys are an error, not ignored.
+
+    ``options``: the run options of OPTIONS (e.g. ``packing="hex"``)."""
     test = kinds[kind]  # InputError for an unknown test
     if profile not in PROFILES:
         raise InputError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
@@ -79,6 +94,9 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
         unknown = sorted(set(given) - set(defaults))
         if unknown:
             raise InputError(f"unknown {what} {unknown[0]!r}; known: {', '.join(sorted(defaults))}")
+    options = _options(kind, options)
+    if options.get("packing", "random") != "random":
+        micro = _hex_micro(micro)
     spec = {
         "kind": kind,
         "profile": profile,
@@ -93,9 +111,50 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
         spec["micro"]["bond_range"] = bond_range
     if spec["loading"]["aspect"] == 0.0:
         spec["loading"]["aspect"] = test.aspect
+    spec.update(options)
     _check(spec)
     spec["scene"] = scene_values(spec, kinds)
     return spec
+
+
+def _options(kind: str, given: dict) -> dict:
+    """The options that differ from their defaults, checked (an option names its CLI flag)."""
+    out = {}
+    for name, value in given.items():
+        flag = "--" + name.replace("_", "-")
+        if name not in OPTIONS:
+            raise InputError(f"unknown option {name!r}; known: {', '.join(OPTIONS)}")
+        if name in OPTION_CHOICES and value not in OPTION_CHOICES[name]:
+            raise InputError(f"{flag} {value!r}: choose one of {', '.join(OPTION_CHOICES[name])}")
+        if name not in OPTION_CHOICES:
+            value = float(value)
+            if not (math.isfinite(value) and value >= 0):
+                raise InputError(f"{flag} must be a number >= 0, got {value!r}")
+        if value == OPTIONS[name]:
+            continue
+        if kind not in OPTION_TESTS[name]:
+            raise InputError(f"{flag} {value} is for {', '.join(OPTION_TESTS[name])}, not {kind}")
+        out[name] = value
+    if kind == "brazilian" and "platen_friction" in out and out.get("brazilian_loading", OPTIONS[
+            "brazilian_loading"]) != "walls":
+        raise InputError("--platen-friction on a Brazilian test needs --brazilian-loading walls")
+    return out
+
+
+def option(spec: dict, name: str):
+    """A run option's value (its default when the spec does not hold it)."""
+    return spec.get(name, OPTIONS[name])
+
+
+def _hex_micro(micro: dict) -> dict:
+    """The lattice fixes Rmax/Rmin (1) and the porosity (the lattice's): say so if they were given."""
+    from ..theory.lattice import POROSITY
+
+    for name, value in (("ratio", 1.0), ("porosity", POROSITY)):
+        if name in micro and abs(micro[name] - value) > 1e-9:
+            raise InputError(f"--packing hex: micro.{name} is fixed by the lattice ({value:.4g}), "
+                             f"got {micro[name]!r}")
+    return {**micro, "ratio": 1.0, "porosity": round(POROSITY, 6)}
 
 
 def _check(spec: dict) -> None:
@@ -110,7 +169,7 @@ def _check(spec: dict) -> None:
     if not m["mu"] >= 0.0:
         raise InputError(f"micro.mu must be >= 0, got {m['mu']!r}")
     top = genesis.MAX_POROSITY
-    if not 0.1 <= m["porosity"] <= top:
+    if option(spec, "packing") == "random" and not 0.1 <= m["porosity"] <= top:
         raise InputError(f"micro.porosity must be within [0.1, {top:g}] (frictionless genesis jams no looser), "
                          f"got {m['porosity']!r}")
     if not 0.0 <= m["damping"] < 1.0:
@@ -151,8 +210,9 @@ def packing_spec(spec: dict, kinds=KINDS) -> dict:
     parameters are ``genesis.packing_spec``'s)."""
     width, height = specimen_size(spec, kinds)
     m = spec["micro"]
+    lattice = {} if option(spec, "packing") == "random" else {"lattice": option(spec, "packing")}
     return genesis.packing_spec(width=width, height=height, rmin=m["rmin"], ratio=m["ratio"],
-                                porosity=m["porosity"], seed=int(spec["seed"]))
+                                porosity=m["porosity"], seed=int(spec["seed"]), **lattice)
 
 
 def estimated_disks(spec: dict, kinds=KINDS) -> int:
@@ -166,9 +226,13 @@ def estimated_disks(spec: dict, kinds=KINDS) -> int:
 
 def estimates(spec: dict, kinds=KINDS) -> dict:
     """Rough macro values used only to set rates, sampling and limits (never reported): E from
-    table 9 (K_E ~ 1.5), the strength and the peak strain from the test kind's estimate."""
+    table 9 (K_E ~ 1.5; a hex lattice's own closed form), the strength and the peak strain from the
+    test kind's estimate."""
     m, test = spec["micro"], kinds[spec["kind"]]
     E = eq.e_line(m["E_c"], eq.rr(m["ratio"]), K_E_ESTIMATE)
+    if option(spec, "packing") == "hex":
+        from ..theory.lattice import hex_elastic
+        E = hex_elastic(m["E_c"], m["kk"])["E"]
     strength = test.strength(m, spec["loading"])
     return {"E": E, "strength": strength, "eps_peak": strength / E * test.peak_strain_factor}
 
@@ -215,6 +279,7 @@ def context(spec: dict, output: str, packing_path: str | None, run_key: str, tem
         "damping": m["damping"],
         "dt_safety": nm["dt_safety"],
         "post_peak": nm["post_peak"],
+        **{name: option(spec, name) for name in OPTIONS},
         **sc,
     }
 
