@@ -6,6 +6,9 @@
 # template_hash, thickness (m, for the CBM include). Every parameter is read from the spec below,
 # so the script reruns by hand.
 #
+# With "lattice": "hex" in the spec the packing is instead the verification lattice (hex_lattice below:
+# equal disks of radius rmin on a triangular lattice, docs/cbm-on-yade.md "Verification packing").
+#
 # Procedure (PFC-like radius expansion, see docs/cbm-on-yade.md):
 #   1. radii uniform in [rmin, ratio*rmin] drawn until the disks cover (1 - porosity)*W*H, so the
 #      2D porosity 1 - sum(pi r^2)/(W H) is the target (to within one disk);
@@ -153,6 +156,48 @@ def save(status, reason, x=(), y=(), r=(), coord=float("nan"), porosity=float("n
 
 EXTRA = {}
 VERBOSE = bool(os.environ.get("SLT_VERBOSE"))
+HEX_OVERLAP = 1e-4   # lattice neighbours sit 2R(1 - HEX_OVERLAP) apart: every contact exists, forces tiny
+
+
+def hex_lattice(width, height, radius, overlap=HEX_OVERLAP):
+    """Centres of a triangular lattice of equal disks inside width x height, rows along x.
+
+    Even rows hold nx disks, odd rows nx - 1 shifted by one spacing/2; ny is odd so that the top and
+    bottom rows, which the platens touch, are full rows. Returns x, y, r and the lattice's box (w, h).
+    """
+    d = 2.0 * radius * (1.0 - overlap)
+    dy = d * math.sqrt(3.0) / 2.0
+    nx = max(2, int(math.floor((width - 2.0 * radius) / d)) + 1)
+    ny = max(3, int(math.floor((height - 2.0 * radius) / dy)) + 1)
+    ny -= 1 - ny % 2
+    xs, ys = [], []
+    for j in range(ny):
+        for i in range(nx - j % 2):
+            xs.append(radius + 0.5 * d * (j % 2) + i * d)
+            ys.append(radius + j * dy)
+    box = (2.0 * radius + (nx - 1) * d, 2.0 * radius + (ny - 1) * dy)
+    return np.array(xs), np.array(ys), np.full(len(xs), float(radius)), box
+
+
+def lattice_genesis():
+    """The hex lattice: its contacts found by one vanishing step (nothing moves), then saved."""
+    global W, H
+    x, y, r, (W, H) = hex_lattice(float(SPEC["width"]), float(SPEC["height"]), RMIN)
+    ids = add_disks(x, y, r, DENSITY, E_c=E_GEN, kk=1e9, mu=0.0)
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()]),
+                 NewtonIntegrator(damping=0.0, gravity=(0, 0, 0))]
+    O.dt = 1e-15
+    O.step()
+    co = coordination(ids)
+    porosity = 1.0 - float(np.sum(math.pi * r ** 2)) / (W * H)
+    EXTRA.update(lattice="hex", coordination_no_rattlers=co["no_rattlers"], n_rattlers=co["n_rattlers"],
+                 n_contacts=co["n_contacts"], stress=contact_stress(ids), E_gen=E_GEN, overlap_mean=HEX_OVERLAP * 2,
+                 rmin_found=RMIN, rmax_found=RMIN)
+    print("slt-genesis: hex lattice of %d disks, %.4g x %.4g m, porosity %.4f, coordination %.3f"
+          % (len(ids), W, H, porosity, co["all"]))
+    save("ok", "", x, y, r, co["all"], porosity)
 
 
 def genesis():
@@ -229,7 +274,7 @@ def genesis():
 
 
 try:
-    genesis()
+    lattice_genesis() if SPEC.get("lattice") == "hex" else genesis()
 except Exception as err:  # a failed genesis is a result with its reason, not a crash
     save("failed", "%s: %s" % (type(err).__name__, err))
     print("slt-genesis failed: %s" % err, file=sys.stderr)
