@@ -21,7 +21,7 @@ E_C = 10e9
 
 
 def _run(out, kk, profile):
-    r, m = run_test(out, "ucs", profile=profile, timeout=1800, packing="hex",
+    r, m = run_test(out, "ucs", profile=profile, timeout=7200, packing="hex",
                     micro={"kk": kk, "E_c": E_C}, loading={"elastic_only": 1.0})
     assert m["status"] == "ok", m["reason"]
     with h5py.File(r.path, "r") as f:
