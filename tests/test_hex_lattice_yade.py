@@ -4,7 +4,7 @@ Elastic-only UCS, kk = 1.5 and 3.5, E_c = 10 GPa:
 - smoke (662 disks): YADE against the static linear solution of the same finite lattice
   (tests/lattice_static.py: the specimen exactly as laid, platen springs 2 E_c) within 1%: E on the
   platen strain, E on the bulk strain and nu;
-- fast (slow test): E on the bulk strain and nu within 3% of the infinite lattice's closed form
+- fast (slow test, loading rate x3): E on the bulk strain and nu within 3% of the infinite lattice's closed form
   (slt_cli.theory.lattice.hex_elastic). A finite specimen's free, jagged sides make it softer by
   ~2 R / W (smoke: -4%, fast: -1.6%; docs/cbm-on-yade.md, "Verification packing").
 """
@@ -20,9 +20,10 @@ pytestmark = pytest.mark.yade
 E_C = 10e9
 
 
-def _run(out, kk, profile):
+def _run(out, kk, profile, rate=1.0):
     r, m = run_test(out, "ucs", profile=profile, timeout=7200, packing="hex",
-                    micro={"kk": kk, "E_c": E_C}, loading={"elastic_only": 1.0})
+                    micro={"kk": kk, "E_c": E_C}, loading={"elastic_only": 1.0},
+                    numerics={"rate_factor": rate} if rate != 1.0 else None)
     assert m["status"] == "ok", m["reason"]
     with h5py.File(r.path, "r") as f:
         assert f["specimen"].attrs["coordination"] > 5.5     # a lattice: six contacts inside
@@ -51,7 +52,9 @@ def test_hex_lattice_matches_its_static_solution(shared_out, kk):
 @pytest.mark.slow
 @pytest.mark.parametrize("kk", [1.5, 3.5])
 def test_hex_lattice_e_and_nu_within_3_percent_of_the_closed_form(shared_out, kk):
-    r, m = _run(shared_out, kk, "fast")
+    # loaded 3x faster than the default: the lattice is linear up to its first break (at smoke,
+    # rate x3 moved E, E_bulk and nu by at most 0.8% from the static solution) and it costs a third
+    r, m = _run(shared_out, kk, "fast", rate=3.0)
     closed = hex_elastic(E_C, kk)
     print(f"hex fast kk {kk}: E_bulk {m['E_bulk'] / 1e9:.4f} GPa (closed form {closed['E'] / 1e9:.4f}), "
           f"E platen {m['E'] / 1e9:.4f}, nu {m['nu']:.4f} ({closed['nu']:.4f}), {m['n_disks']} disks, "
