@@ -82,7 +82,9 @@ def estimate(rows: list[dict], out_dir: Path, workers: int) -> dict:
         basis[f"packing/{profile}"] = {"seconds": sum(cs) / len(cs), "from": how + (" (mean)" if len(set(cs)) > 1 else "")}
     # Packings are built first, then the tests: two phases, each spread over the workers.
     seconds = costs.plan_seconds(run_costs, pack_costs, workers)
-    return {"estimated_seconds": seconds, "packings_to_generate": len(packs), "cost_basis": basis}
+    # estimate_s: the name issue 11 asks for; estimated_seconds kept for the scripts that read it
+    return {"estimated_seconds": seconds, "estimate_s": seconds, "packings_to_generate": len(packs),
+            "cost_basis": basis}
 
 
 def _print_dry_run(spec_str, rows, est, workers, out_dir):
