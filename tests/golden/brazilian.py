@@ -145,6 +145,8 @@ def check_divergence(box):
 
 
 MICRO = SPEC["micro"]
+PLATEN_FRICTION = 0.0   # friction coefficient of the loading platens (option, default 0)
+PLATENS = ("bottom", "top")              # the walls that load the specimen (walls_on)
 BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
 LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
 SPECIMEN = {"packing_key": PACKING_KEY}   # /specimen attributes, filled as the run goes
@@ -253,10 +255,13 @@ SIDES = {"bottom": lambda s: ((0, s.y_lo, 0), 1, 1), "top": lambda s: ((0, s.y_h
          "left": lambda s: ((s.x_lo, 0, 0), 0, 1), "right": lambda s: ((s.x_hi, 0, 0), 0, -1)}
 
 
-def walls_on(*sides):
-    """A set_up walls step: frictionless walls touching the specimen's box on these sides, in order."""
+def walls_on(*sides, mu=None):
+    """A set_up walls step: walls touching the specimen's box on these sides, in order, with friction
+    mu on those in PLATENS (the loading platens: PLATEN_FRICTION unless mu is given), none on the others."""
     def place(scene):
-        return {side: wall(*SIDES[side](scene)) for side in sides}
+        return {side: wall(*SIDES[side](scene),
+                           mu_wall=(PLATEN_FRICTION if mu is None else mu) if side in PLATENS else 0.0)
+                for side in sides}
     return place
 
 
@@ -381,7 +386,8 @@ def finish(run, series, specimen):
 
 # <_cbm.py.j2 included here>
 
-# ---- Brazilian disc: a disc of diameter D carved from a square packing, loaded by two jaws ----
+# ---- Brazilian disc: a disc of diameter D carved from a square packing, loaded by two jaws or by two
+# flat walls (BRAZILIAN_LOADING, the --brazilian-loading option) ----
 SERIES = Series(SERIES_NAMES + ["force"])
 DIAMETER = 0.01   # m
 # Loading jaws, not flat platens: a flat platen touches a disc of disks at one disk near each pole, the
@@ -391,6 +397,7 @@ DIAMETER = 0.01   # m
 # with a loading arc of 2*JAW_ANGLE (ISRM's jaw gives ~10 deg; 2F/(pi D t) holds for arcs below ~30 deg).
 JAW_ANGLE = math.radians(12.0)
 MIN_JAW_DISKS = 3
+BRAZILIAN_LOADING = "jaws"   # "jaws" or "walls" (PFC's set-up)
 
 
 def carve_disc(pk):
@@ -416,12 +423,38 @@ def jaws(scene):
         angle += math.radians(2.0)
 
 
+def run_walls():
+    """PFC's set-up: two flat walls touching the disc's poles (friction PLATEN_FRICTION), moved towards
+    each other; F is the mean of the two walls' forces."""
+    scene = set_up(carve=carve_disc, walls=walls_on("bottom", "top"))
+    bottom, top = scene.walls["bottom"], scene.walls["top"]
+    O.bodies[top].state.vel = Vector3(0, -0.5 * VELOCITY, 0)
+    O.bodies[bottom].state.vel = Vector3(0, 0.5 * VELOCITY, 0)
+    SPECIMEN.update(diameter=DIAMETER, loading="walls", platen_friction=PLATEN_FRICTION)
+    p0 = positions(scene.ids)
+    every = sample_every(O.dt)
+
+    def measure():
+        closing = scene.height - (O.bodies[top].state.pos[1] - O.bodies[bottom].state.pos[1])
+        strain = closing / DIAMETER
+        force = 0.5 * (O.forces.f(top)[1] - O.forces.f(bottom)[1])   # the disc pushes the top wall up
+        stress = 2.0 * force / (math.pi * DIAMETER * T)      # sigma_t = 2F / (pi D t)
+        exx, eyy = bulk_strain(p0, positions(scene.ids))
+        return stress, strain, dict(axial_strain=strain, axial_stress=stress, lateral_strain=exx,
+                                    lateral_stress=0.0, force=force)
+
+    return sample_loop(scene, lambda: advance(every), measure)
+
+
 def run():
+    if BRAZILIAN_LOADING == "walls":
+        return run_walls()
     scene = set_up(carve=carve_disc)
     top, bottom, angle = jaws(scene)
     grip(top, -0.5 * VELOCITY)
     grip(bottom, 0.5 * VELOCITY)
-    SPECIMEN.update(diameter=DIAMETER, jaw_angle=math.degrees(angle), n_jaw_disks=len(top) + len(bottom))
+    SPECIMEN.update(diameter=DIAMETER, loading="jaws", jaw_angle=math.degrees(angle),
+                    n_jaw_disks=len(top) + len(bottom))
     free = sorted(set(scene.ids) - set(top) - set(bottom))
     y_top0, y_bot0 = O.bodies[top[0]].state.pos[1], O.bodies[bottom[0]].state.pos[1]
     p0 = positions(free)

@@ -145,6 +145,8 @@ def check_divergence(box):
 
 
 MICRO = SPEC["micro"]
+PLATEN_FRICTION = 0.0   # friction coefficient of the loading platens (option, default 0)
+PLATENS = ("bottom", "top")              # the walls that load the specimen (walls_on)
 BOND_GAP = 0.0            # bond pairs closer than this fraction of R1+R2 (packing's tolerance)
 LOCKED_STRESS = 100000.0  # Pa: the genesis overlaps become contact forces of this isotropic stress
 SPECIMEN = {"packing_key": PACKING_KEY}   # /specimen attributes, filled as the run goes
@@ -253,10 +255,13 @@ SIDES = {"bottom": lambda s: ((0, s.y_lo, 0), 1, 1), "top": lambda s: ((0, s.y_h
          "left": lambda s: ((s.x_lo, 0, 0), 0, 1), "right": lambda s: ((s.x_hi, 0, 0), 0, -1)}
 
 
-def walls_on(*sides):
-    """A set_up walls step: frictionless walls touching the specimen's box on these sides, in order."""
+def walls_on(*sides, mu=None):
+    """A set_up walls step: walls touching the specimen's box on these sides, in order, with friction
+    mu on those in PLATENS (the loading platens: PLATEN_FRICTION unless mu is given), none on the others."""
     def place(scene):
-        return {side: wall(*SIDES[side](scene)) for side in sides}
+        return {side: wall(*SIDES[side](scene),
+                           mu_wall=(PLATEN_FRICTION if mu is None else mu) if side in PLATENS else 0.0)
+                for side in sides}
     return place
 
 
