@@ -423,32 +423,15 @@ def jaws(scene):
         angle += math.radians(2.0)
 
 
-def run_walls():
-    """PFC's set-up: two flat walls touching the disc's poles (friction PLATEN_FRICTION), moved towards
-    each other; F is the mean of the two walls' forces."""
-    scene = set_up(carve=carve_disc, walls=walls_on("bottom", "top"))
-    bottom, top = scene.walls["bottom"], scene.walls["top"]
-    O.bodies[top].state.vel = Vector3(0, -0.5 * VELOCITY, 0)
-    O.bodies[bottom].state.vel = Vector3(0, 0.5 * VELOCITY, 0)
-    SPECIMEN.update(diameter=DIAMETER, loading="walls", platen_friction=PLATEN_FRICTION)
-    p0 = positions(scene.ids)
-    every = sample_every(O.dt)
-
-    def measure():
-        closing = scene.height - (O.bodies[top].state.pos[1] - O.bodies[bottom].state.pos[1])
-        strain = closing / DIAMETER
-        force = 0.5 * (O.forces.f(top)[1] - O.forces.f(bottom)[1])   # the disc pushes the top wall up
-        stress = 2.0 * force / (math.pi * DIAMETER * T)      # sigma_t = 2F / (pi D t)
-        exx, eyy = bulk_strain(p0, positions(scene.ids))
-        return stress, strain, dict(axial_strain=strain, axial_stress=stress, lateral_strain=exx,
-                                    lateral_stress=0.0, force=force)
-
-    return sample_loop(scene, lambda: advance(every), measure)
+def disc_sample(force, strain, p0, ids):
+    """A sample of the disc: sigma_t = 2F / (pi D t) from the mean loading force F."""
+    stress = 2.0 * force / (math.pi * DIAMETER * T)
+    exx, eyy = bulk_strain(p0, positions(ids))
+    return stress, strain, dict(axial_strain=strain, axial_stress=stress, lateral_strain=exx,
+                                lateral_stress=0.0, force=force)
 
 
 def run():
-    if BRAZILIAN_LOADING == "walls":
-        return run_walls()
     scene = set_up(carve=carve_disc)
     top, bottom, angle = jaws(scene)
     grip(top, -0.5 * VELOCITY)
@@ -465,10 +448,7 @@ def run():
         strain = closing / DIAMETER
         # the disc pushes the top jaw up and the bottom jaw down
         force = 0.5 * (sum(O.forces.f(i)[1] for i in top) - sum(O.forces.f(i)[1] for i in bottom))
-        stress = 2.0 * force / (math.pi * DIAMETER * T)      # sigma_t = 2F / (pi D t)
-        exx, eyy = bulk_strain(p0, positions(free))
-        return stress, strain, dict(axial_strain=strain, axial_stress=stress, lateral_strain=exx,
-                                    lateral_stress=0.0, force=force)
+        return disc_sample(force, strain, p0, free)
 
     return sample_loop(scene, lambda: advance(every), measure)
 
