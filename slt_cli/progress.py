@@ -26,6 +26,29 @@ def runs_bar(total: int, desc: str, enabled: bool):
                 disable=not (enabled and total))
 
 
+def distinct_runs(bar):
+    """An executor ``on_result`` that advances ``bar`` once per distinct run key (a calibration hands
+    a finished run to the executor again when it replicates a set on more seeds)."""
+    seen = set()
+
+    def on_result(outcome):
+        key = outcome.result.key
+        if key not in seen:
+            seen.add(key)
+            bar.update(1)
+    return on_result
+
+
+def echo(msg: str, enabled: bool) -> None:
+    """A line on stderr that does not tear a bar shown at the terminal (``enabled``: one is shown)."""
+    if enabled:
+        from tqdm import tqdm
+        tqdm.write(msg, file=sys.stderr)
+    else:
+        import click
+        click.echo(msg, err=True)
+
+
 @contextmanager
 def one_run(desc: str, estimate: float, how: str, enabled: bool, tick: float = 0.5):
     """While the body runs, a bar of elapsed seconds over the estimate ("~53 s, measured")."""

@@ -106,8 +106,9 @@ class Verification:
     """The loop for one input; ``run()`` returns the report object (SI, JSON-able)."""
 
     def __init__(self, inp: CalibrationInput, start: AnalyticResult, settings: Settings,
-                 executor=None, yade=None, progress=None, tables=None):
+                 executor=None, yade=None, progress=None, tables=None, on_run=None):
         self.inp, self.start, self.s = inp, start, settings
+        self.on_run = on_run  # called with each finished run's executor Outcome (the progress bar)
         self.lab = lab_values(inp)
         self.names = inp.target_names()
         self._executor, self._yade, self._checked = executor, yade, False
@@ -183,7 +184,8 @@ class Verification:
         items = [(f"{name}/{lab}", self._planned(spec)) for lab, _, _, spec in wanted]
         self._ensure_yade(items)
         outcomes = execute(items, self.s.out, self._executor_(), profile=self._yade or YadeProfile.load(),
-                           timeout=self.s.timeout, template_root=self.s.template_root, kinds=self.s.kinds)
+                           timeout=self.s.timeout, template_root=self.s.template_root, kinds=self.s.kinds,
+                           on_result=self.on_run)
         by_plan = {o.plan: o.result for o in outcomes}
         failed = None
         for label, kind, seed, spec in wanted:

@@ -65,6 +65,8 @@ def folder_name(name: str) -> str:
 @click.command("calibrate")
 @click.argument("file", metavar="FILE.yaml")
 @click.option("--analytic", is_flag=True, help="Tables and equations only, no simulation.")
+@click.option("--dry-run", is_flag=True,
+              help="Say which runs the calibration would start (done or to run), and what they cost; run nothing.")
 @json_option("Print the result (the report object) as JSON, SI units.")
 @click.option("--tables", "tables_opt", metavar="auto|paper|yade|DIR", default=None,
               help="Coefficient tables: the paper's, the YADE fits, a folder, or auto (YADE's when fitted at "
@@ -90,7 +92,7 @@ def folder_name(name: str) -> str:
                    "<= 0.6 [default: options.bond_range, else 0].")
 @click.option("--template-root", type=click.Path(file_okay=False), default=None, hidden=True)
 @click.pass_context
-def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, executor, out_dir, report_dir,
+def calibrate(ctx, file, analytic, dry_run, as_json, tables_opt, profile, seed, workers, executor, out_dir, report_dir,
               timeout, max_iter, max_runs, n_seeds, tolerance, bond_range, template_root):
     """Calibrate contact-bond micro-parameters for the rock described in FILE.yaml."""
     from .. import inputs
@@ -116,23 +118,32 @@ def calibrate(ctx, file, analytic, as_json, tables_opt, profile, seed, workers, 
                           bond_range=o.bond_range if bond_range is None else bond_range,
                           workers=workers, out=out_dir, timeout=timeout, template_root=template_root,
                           kinds=kinds_of(ctx), executor=executor)
+    if dry_run:
+        _dry_run(inp, tables, settings, as_json)
+        return
     ensure_folder(out_dir, "--out")
     # keyed by profile: a rerun at another profile does not overwrite this one
     report_dir = (ensure_folder(report_dir, "--report") if report_dir
                   else out_dir / "calibrate" / folder_name(inp.name) / settings.profile)
-    say = (lambda msg: None) if as_json else (lambda msg: click.echo(f"slt: {msg}", err=True))
+    from .. import progress
+    shown = progress.shown(as_json)
     held = {}
+    # the bar counts distinct runs against the budget (its ETA is the budget's: the loop may stop sooner)
+    with progress.runs_bar(settings.max_runs, f"calibrate {inp.name}, runs of the budget", shown) as bar:
+        def say(msg):
+            if not as_json:
+                progress.echo(f"slt: {msg}", shown)
 
-    def verify_step(i, start):
-        held["start"] = start
-        for w in start.warnings:  # coefficients read beyond the tables: the loop corrects the start
-            click.echo(f"slt: warning: {w}", err=True)
-        return V.verify(i, start, settings, progress=say, tables=tables)
+        def verify_step(i, start):
+            held["start"] = start
+            for w in start.warnings:  # coefficients read beyond the tables: the loop corrects the start
+                progress.echo(f"slt: warning: {w}", shown)
+            return V.verify(i, start, settings, progress=say, tables=tables, on_run=progress.distinct_runs(bar))
 
-    try:
-        doc = run_calibration(inp, tables, verify=verify_step)
-    except KeyboardInterrupt:
-        raise Interrupted(f"finished runs are kept in {out_dir}; rerun the same command to resume") from None
+        try:
+            doc = run_calibration(inp, tables, verify=verify_step)
+        except KeyboardInterrupt:
+            raise Interrupted(f"finished runs are kept in {out_dir}; rerun the same command to resume") from None
 
     start = held["start"]
     doc["input"] = {"file": str(file), **inp.model_dump()}
@@ -197,6 +208,17 @@ def summary(doc: dict) -> str:
     r = doc["report"]
     out.append(f"  report: {r['md']} (+ report.json" + (", ucs_curves.png" if r["figure"] else "") + ")")
     return "\n".join(out)
+
+
+def _dry_run(inp, tables, settings, as_json) -> None:
+    from ..calibrate import calibrate as run_calibration
+    from . import calibrate_dry_run
+
+    start = run_calibration(inp, tables, verify=None)
+    for w in start.warnings:
+        click.echo(f"slt: warning: {w}", err=True)
+    d = calibrate_dry_run.plan(inp, start, settings)
+    click.echo(json.dumps(d, indent=1) if as_json else calibrate_dry_run.render(d))
 
 
 def _analytic(inp, tables, file, as_json) -> None:
