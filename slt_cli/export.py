@@ -5,20 +5,16 @@ export REPORT.json`` calls ``write`` on any report.  Three files (docs/export.md
 
 - ``micro.json``: the final set in SI, every value with its unit, the engine (YADE) version, the
   specimen the set was verified on and what it gave;
-- ``final_set_yade.py``: the final set's UCS script exactly as slt ran it, with the packing's disks
-  embedded instead of a path, writing beside itself, and printing fc and E measured as the report
-  measures them (``engine/series.py``'s functions, copied in): Debian's ``/usr/bin/python3.11`` with
-  YADE's py folder on PYTHONPATH runs it, no slt needed;
+- ``final_set_yade.py``: the final set's UCS test on every seed of the report's mean, as one
+  self-contained script (``export_yade.py``): Debian's ``/usr/bin/python3.11`` with YADE's py folder on
+  PYTHONPATH runs it, no slt needed, and it prints each seed's fc and E and their mean beside the report's;
 - ``final_set_pfc2d.txt``: the set as PFC2D (6.0 and later) linear contact bond commands, with the
   CBM <-> YADE mapping.  PFC is commercial: the listing is written from its documentation, not tested.
 """
 
 from __future__ import annotations
 
-import ast
-import inspect
 import json
-import re
 from pathlib import Path
 
 from . import __version__
@@ -27,7 +23,6 @@ from .files import write_atomic
 
 FILES = {"json": "micro.json", "yade": "final_set_yade.py", "pfc2d": "final_set_pfc2d.txt"}
 TARGETS = tuple(FILES)
-UCS_OUTPUT = "final_set_ucs.h5"  # what final_set_yade.py writes, beside itself
 
 # parameter -> (unit, what it is); the order of micro.json
 PARAMETERS = {
@@ -56,12 +51,15 @@ def final(doc: dict) -> dict:
     return fin
 
 
-def seed_values(doc: dict) -> dict:
-    """The final set's simulated values on the report's first seed (the run exported), not the mean over
-    the seeds the report judges the tolerance on."""
-    fin = final(doc)
-    own = fin.get("by_seed", {}).get(str(doc.get("settings", {}).get("seed")))
-    return {k: v for k, v in (own or fin.get("simulated", {})).items() if k in MACRO_UNITS}
+def final_seeds(doc: dict) -> list[int]:
+    """The seeds the report's final values are the mean of (the settings' first seed for older reports)."""
+    seeds = final(doc).get("seeds") or [doc.get("settings", {}).get("seed")]
+    return [int(s) for s in seeds if s is not None]
+
+
+def simulated(doc: dict) -> dict:
+    """The final set's simulated values as the report gives them: the mean over ``final_seeds``."""
+    return {k: v for k, v in final(doc).get("simulated", {}).items() if k in MACRO_UNITS and v is not None}
 
 
 def _resolve(path: str | None, base: Path | None, doc: dict) -> Path | None:
@@ -78,14 +76,32 @@ def _resolve(path: str | None, base: Path | None, doc: dict) -> Path | None:
     return None
 
 
-def final_ucs_run(doc: dict, base: Path | None = None) -> Path | None:
-    """result.h5 of the final set's UCS run, or None when the report does not point at one that exists."""
-    name, seed = final(doc).get("set"), doc.get("settings", {}).get("seed")
+def final_ucs_runs(doc: dict, base: Path | None = None) -> dict[int, Path]:
+    """seed -> result.h5 of the final set's UCS run on each of ``final_seeds``; an InputError names the
+    first seed whose run the report does not point at, or that is gone."""
+    name, seeds = final(doc).get("set"), final_seeds(doc)
+    found = {}
     for rec in doc.get("runs", []):
-        ucs = rec.get("test", rec.get("kind")) == "ucs" or (rec.get("kind") == "ucs" and rec.get("seed") == seed)
-        if rec.get("set") == name and ucs and rec.get("status") == "ok":
-            return _resolve(rec.get("path"), base, doc)
-    return None
+        if rec.get("set") != name or rec.get("status") != "ok":
+            continue
+        if rec.get("kind", rec.get("test")) == "ucs" or rec.get("test") == "ucs":
+            seed = rec.get("seed", seeds[0] if len(seeds) == 1 else None)
+            path = _resolve(rec.get("path"), base, doc)
+            if seed in seeds and path is not None:
+                found.setdefault(int(seed), path)
+    missing = [s for s in seeds if s not in found]
+    if missing:
+        raise InputError(f"the final set's UCS run on seed {missing[0]} (result.h5 and script.py) is not where "
+                         "the report says; rerun slt calibrate with the same --out to make it again")
+    return {s: found[s] for s in seeds}
+
+
+def final_ucs_run(doc: dict, base: Path | None = None) -> Path | None:
+    """result.h5 of the final set's UCS run on its first seed, or None."""
+    try:
+        return next(iter(final_ucs_runs(doc, base).values()))
+    except InputError:
+        return None
 
 
 def _attrs(result: Path | None) -> tuple[dict, dict]:
@@ -129,137 +145,42 @@ def micro_doc(doc: dict, base: Path | None = None) -> dict:
         "tables": doc.get("tables"),
         "profile": s.get("profile"),
         "seed": s.get("seed"),
+        "seeds": final_seeds(doc),
         "parameters": {k: {"value": float(values[k]), "unit": u, "meaning": m} for k, (u, m) in PARAMETERS.items()},
-        "simulated": {k: {"value": float(v), "unit": MACRO_UNITS.get(k, "")}
-                      for k, v in seed_values(doc).items() if v is not None},
+        "simulated": {k: {"value": float(v), "unit": MACRO_UNITS.get(k, "")} for k, v in simulated(doc).items()},
+        "simulated_by_seed": {str(sd): {k: float(v) for k, v in vals.items() if k in MACRO_UNITS and v is not None}
+                              for sd, vals in (fin.get("by_seed") or {}).items()},
         "ucs_specimen": {k: specimen[k] for k in ("width", "height", "n_disks", "n_bonds", "porosity",
                                                   "coordination") if k in specimen},
-        "notes": "SI units. A = 2 min(R1, R2) t, L = R1 + R2. The simulated values are the final set's runs "
-                 "at this profile and seed; another packing (seed) or specimen size scatters them.",
+        "notes": "SI units. A = 2 min(R1, R2) t, L = R1 + R2. 'simulated' is the mean over 'seeds' (as the "
+                 "report), 'simulated_by_seed' each seed's runs at this profile; another packing (seed) or "
+                 "specimen size scatters them. 'ucs_specimen' is the first seed's.",
     }
 
 
-# --- final_set_yade.py --------------------------------------------------------------------
+# --- final_set_yade.py (export_yade.py) ------------------------------------------------
 
-HEADER = '''\
-# final_set_yade.py -- written by slt {version} (slt export): the calibrated set of "{rock}" ({set},
-# profile {profile}, seed {seed}) as a UCS test on YADE, with the packing's {n} disks embedded.
-# Rerun by hand (no slt needed; YADE from Debian):
-#   OMP_NUM_THREADS=1 PYTHONPATH=/usr/lib/x86_64-linux-gnu/yade-double/py /usr/bin/python3.11 final_set_yade.py
-# It writes {output} beside itself and prints fc and E next to the report's
-# (fc {fc_mpa:.3f} MPa, E {e_gpa:.3f} GPa).  Below: the script slt ran for the report, unchanged but for
-# the packing (embedded) and the output path.
-'''
-
-PACKING_WRITER = '''\
-# ---- the packing, embedded by slt export (the genesis' disks and attributes, SI) ----
-EMBEDDED_PACKING = {packing}
-
-
-def _embedded_packing_file():
-    """Write the embedded packing as the packing.h5 the script reads (a temporary file)."""
-    import atexit
-    import shutil
-    import tempfile
-    folder = tempfile.mkdtemp(prefix="slt-packing-")
-    atexit.register(shutil.rmtree, folder, True)
-    path = os.path.join(folder, "packing.h5")
-    with h5py.File(path, "w") as f:
-        for k in ("x", "y", "r"):
-            f.create_dataset("disks/" + k, data=np.asarray(EMBEDDED_PACKING[k], dtype="f8"))
-        for k, v in EMBEDDED_PACKING["attrs"].items():
-            f.attrs[k] = v
-    return path
-
-
-PACKING = _embedded_packing_file()
-OUTPUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), {output!r})
-'''
-
-MEASURE = '''
-
-# ---- slt export: fc and E measured as the report measures them (slt_cli/engine/series.py) ----
-E_WINDOW = {window!r}
-REPORT = {report!r}
-
-
-{functions}
-
-def _print_fc_and_e():
-    with h5py.File(OUTPUT, "r") as f:
-        status = f.attrs["status"]
-        s = {{k: np.asarray(f["series/" + k][...]) for k in
-             ("axial_stress", "axial_strain", "lateral_strain", "axial_strain_bulk")}}
-    if status != "ok":
-        print("final set UCS: the run did not finish ok (see above)")
-        sys.exit(1)
-    fc = float(np.max(s["axial_stress"]))
-    m = elastic_window(s["axial_stress"], s["axial_strain"], s["lateral_strain"], s["axial_strain_bulk"])
-    print("final set UCS: fc %.3f MPa (report %.3f, %+.2f%%), E %.3f GPa (report %.3f, %+.2f%%), nu %.3f"
-          % (fc / 1e6, REPORT["fc"] / 1e6, 100 * (fc / REPORT["fc"] - 1), m["E"] / 1e9, REPORT["E"] / 1e9,
-             100 * (m["E"] / REPORT["E"] - 1), m["nu"]))
-
-
-_print_fc_and_e()
-'''
-
-
-def _packing_literal(path: Path) -> tuple[str, int]:
+def packing_literal(path: Path, indent: int = 4) -> tuple[str, int]:
     """The packing file as a Python literal (repr floats: the round trip is exact)."""
     import h5py
     with h5py.File(path, "r") as f:
         disks = {k: [float(v) for v in f["disks/" + k][...]] for k in ("x", "y", "r")}
         attrs = _plain(f.attrs)
+    pad = " " * indent
     lines = ["{"]
     for k, vals in disks.items():
-        lines.append(f"    {k!r}: [")
+        lines.append(f"{pad}    {k!r}: [")
         for i in range(0, len(vals), 4):
-            lines.append("        " + ", ".join(repr(v) for v in vals[i:i + 4]) + ",")
-        lines.append("    ],")
-    lines.append(f"    'attrs': {attrs!r},")
-    lines.append("}")
+            lines.append(f"{pad}        " + ", ".join(repr(v) for v in vals[i:i + 4]) + ",")
+        lines.append(f"{pad}    ],")
+    lines.append(f"{pad}    'attrs': {attrs!r},")
+    lines.append(pad + "}")
     return "\n".join(lines), len(disks["x"])
 
 
-def _assigned(text: str, name: str) -> re.Match:
-    found = list(re.finditer(rf"^{name} = (.*)$", text, flags=re.M))
-    if len(found) != 1:
-        raise InputError(f"the final set's UCS script has {len(found)} '{name} = ' lines (expected 1): "
-                         "it was not rendered by this slt; rerun slt calibrate")
-    return found[0]
-
-
 def yade_script(doc: dict, base: Path | None = None) -> str:
-    from .engine import series
-
-    fin = final(doc)
-    result = final_ucs_run(doc, base)
-    if result is None or not (result.parent / "script.py").is_file():
-        raise InputError("the final set's UCS run (result.h5 and script.py) is not where the report says; "
-                         "rerun slt calibrate with the same --out to make it again")
-    text = (result.parent / "script.py").read_text(encoding="utf-8")
-    packing = Path(ast.literal_eval(_assigned(text, "PACKING").group(1)))
-    if not packing.is_file():
-        raise InputError(f"the final set's packing {packing} is gone; rerun slt calibrate with the same --out")
-    literal, n = _packing_literal(packing)
-    sim = seed_values(doc)
-    if "fc" not in sim or "E" not in sim:
-        raise InputError("the final set has no simulated fc and E to reproduce")
-    # OUTPUT comes before PACKING in the header; both are replaced by the block at PACKING's place
-    out = _assigned(text, "OUTPUT")
-    text = text[:out.start()] + text[out.end() + 1:]
-    pk = _assigned(text, "PACKING")
-    block = PACKING_WRITER.format(packing=literal, output=UCS_OUTPUT)
-    text = text[:pk.start()] + block + text[pk.end() + 1:]
-    text = "\n".join(line for line in text.splitlines() if not line.startswith("# slt-output:")) + "\n"
-    s = doc.get("settings", {})
-    head = HEADER.format(version=__version__, rock=doc.get("name"), set=fin.get("set"),
-                         profile=s.get("profile"), seed=s.get("seed"), n=n, output=UCS_OUTPUT,
-                         fc_mpa=sim["fc"] / 1e6, e_gpa=sim["E"] / 1e9)
-    functions = "\n\n".join(inspect.getsource(f) for f in (series._crossing, series._at, series.elastic_window))
-    tail = MEASURE.format(window=tuple(series.E_WINDOW), report={"fc": sim["fc"], "E": sim["E"]},
-                          functions=functions)
-    return head + text + tail
+    from .export_yade import yade_script as script
+    return script(doc, base)
 
 
 # --- the PFC2D listing --------------------------------------------------------------------

@@ -13,6 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from slt_cli import export
+from slt_cli.errors import InputError
 from slt_cli.cli import cli
 from slt_cli.engine import runner, scenes
 
@@ -32,26 +33,33 @@ def _packing(path, n=40, seed=3):
                        E_gen=1e9, stress=1e5, run_key="pk")
 
 
-def rendered_run(tmp_path, simulated=None):
-    """A report doc whose final set's UCS run folder holds the real rendered script (not run)."""
-    spec = scenes.test_spec("ucs", MICRO, profile="smoke", seed=1)
+def rendered_run(tmp_path, simulated=None, seeds=(1,)):
+    """A report doc whose final set's UCS runs (one per seed) hold the real rendered scripts (not run)."""
     out = tmp_path / "out"
-    planned = runner.plan_run(spec)
-    folder = planned.folder(out)
-    folder.mkdir(parents=True)
-    (folder / "script.py").write_text(runner._render(planned, out, None))
-    _packing(planned.packing.result_path(out))
-    with h5py.File(folder / "result.h5", "w") as f:
-        f.attrs.update(status="ok", kind="ucs", spec=json.dumps(planned.spec), yade_version="2023.02a",
-                       template_hash=planned.template_hash)
-        f.create_group("specimen").attrs.update(n_disks=40, n_bonds=70, width=0.01, height=0.01)
+    runs, packings = [], {}
+    for seed in seeds:
+        spec = scenes.test_spec("ucs", MICRO, profile="smoke", seed=seed)
+        planned = runner.plan_run(spec)
+        folder = planned.folder(out)
+        folder.mkdir(parents=True)
+        (folder / "script.py").write_text(runner._render(planned, out, None))
+        _packing(planned.packing.result_path(out), seed=seed)
+        packings[seed] = planned.packing.result_path(out)
+        with h5py.File(folder / "result.h5", "w") as f:
+            f.attrs.update(status="ok", kind="ucs", spec=json.dumps(planned.spec), yade_version="2023.02a",
+                           template_hash=planned.template_hash)
+            f.create_group("specimen").attrs.update(n_disks=40, n_bonds=70, width=0.01, height=0.01)
+        runs.append({"set": "adjusted1", "test": f"ucs seed {seed}", "kind": "ucs", "seed": seed, "status": "ok",
+                     "path": str(folder / "result.h5")})
     simulated = simulated or {"sigma_t": 5.95e6, "fc": 23.7e6, "E": 8.7e9, "nu": 0.24}
+    by_seed = {str(s): {k: v * (1 + 0.02 * i) for k, v in simulated.items()} for i, s in enumerate(seeds)}
+    mean = {k: float(np.mean([b[k] for b in by_seed.values()])) for k in simulated}
     doc = {"name": "sandstone", "converged": False, "tables": "paper",
-           "settings": {"profile": "smoke", "seed": 1, "out": str(out)},
-           "final": {"set": "adjusted1", "micro": MICRO, "simulated": simulated},
-           "runs": [{"set": "adjusted1", "test": "brazilian", "status": "ok", "path": "elsewhere/result.h5"},
-                    {"set": "adjusted1", "test": "ucs", "status": "ok", "path": str(folder / "result.h5")}]}
-    return doc, planned.packing.result_path(out)
+           "settings": {"profile": "smoke", "seed": seeds[0], "out": str(out)},
+           "final": {"set": "adjusted1", "micro": MICRO, "simulated": mean, "seeds": list(seeds), "by_seed": by_seed},
+           "runs": [{"set": "adjusted1", "test": "brazilian seed 1", "kind": "brazilian", "seed": 1, "status": "ok",
+                     "path": "elsewhere/result.h5"}] + runs}
+    return doc, packings[seeds[0]] if len(seeds) == 1 else packings
 
 
 def test_micro_json_is_si_with_units_and_the_engine_version(tmp_path):
@@ -63,24 +71,59 @@ def test_micro_json_is_si_with_units_and_the_engine_version(tmp_path):
     assert p["porosity"]["value"] == 0.16 and p["density"]["unit"] == "kg/m^3"
     assert m["engine"] == {"name": "YADE", "version": "2023.02a", "template_hash": m["engine"]["template_hash"]}
     assert m["simulated"]["fc"] == {"value": 23.7e6, "unit": "Pa"} and m["ucs_specimen"]["n_disks"] == 40
+    assert m["seeds"] == [1] and m["simulated_by_seed"]["1"]["fc"] == 23.7e6
 
 
-def test_yade_script_embeds_the_packing_exactly_and_writes_beside_itself(tmp_path):
-    doc, packing = rendered_run(tmp_path)
+def test_micro_json_gives_the_reports_mean_and_each_seed(tmp_path):
+    doc, _ = rendered_run(tmp_path, seeds=(1, 2))
+    m = export.micro_doc(doc)
+    assert m["seeds"] == [1, 2] and m["simulated"]["fc"]["value"] == doc["final"]["simulated"]["fc"]
+    assert m["simulated_by_seed"]["2"]["fc"] == pytest.approx(23.7e6 * 1.02)
+
+
+def _cases(text):
+    """final_set_yade.py's CASES, evaluated (json.loads in it is the only call)."""
+    block = text[text.index("CASES = {"):text.index("\nREPORT = ")]
+    return eval(block.split(" = ", 1)[1], {"json": json})  # noqa: S307 - our own literal
+
+
+def test_yade_script_embeds_every_seeds_packing_exactly_and_the_reports_numbers(tmp_path):
+    doc, packings = rendered_run(tmp_path, seeds=(1, 2))
     text = export.yade_script(doc)
     compile(text, "final_set_yade.py", "exec")
     assert not re.search(r"^\s*(import|from)\s+slt", text, re.M)  # no slt import: runs without slt
-    assert str(tmp_path) not in text  # no path of this machine: the packing is in the file
-    block = text[text.index("EMBEDDED_PACKING = "):text.index("\n\n\ndef _embedded_packing_file")]
-    embedded = ast.literal_eval(block.split(" = ", 1)[1])
-    with h5py.File(packing) as f:
-        for k in ("x", "y", "r"):
-            assert np.array_equal(np.asarray(embedded[k]), f["disks/" + k][...])  # bit for bit
-        assert embedded["attrs"]["E_gen"] == 1e9 and embedded["attrs"]["n_disks"] == 40
-    assert re.search(r"^OUTPUT = os.path.join\(os.path.dirname\(os.path.abspath\(__file__\)\), 'final_set_ucs.h5'\)$",
-                     text, re.M)
-    assert "REPORT = {'fc': 23700000.0, 'E': 8700000000.0}" in text
-    assert "def elastic_window(" in text and text.count("\nPACKING = ") == 1
+    assert str(tmp_path) not in text  # no path of this machine: the packings are in the file
+    cases = _cases(text)
+    assert sorted(cases) == [1, 2]
+    for seed, packing in packings.items():
+        c = cases[seed]
+        assert c["SEED"] == seed and c["SPEC"]["seed"] == seed and c["SPEC"]["packing_key"] == c["PACKING_KEY"]
+        with h5py.File(packing) as f:
+            for k in ("x", "y", "r"):
+                assert np.array_equal(np.asarray(c["DISKS"][k]), f["disks/" + k][...])  # bit for bit
+            assert c["DISKS"]["attrs"]["E_gen"] == 1e9 and c["DISKS"]["attrs"]["n_disks"] == 40
+    assert cases[1]["DISKS"]["x"] != cases[2]["DISKS"]["x"]
+    report = ast.literal_eval(text[text.index("\nREPORT = ") + 10:].split("\n", 1)[0])
+    f = doc["final"]
+    assert report == {"seeds": {s: {q: f["by_seed"][str(s)][q] for q in ("fc", "E")} for s in (1, 2)},
+                      "mean": {q: f["simulated"][q] for q in ("fc", "E")}}
+    for line in ('SPEC = CASE["SPEC"]', 'OUTPUT = _output(CASE["SEED"])', 'SEED = CASE["SEED"]',
+                 'PACKING = _embedded_packing_file(CASE["DISKS"])', 'RUN_KEY = CASE["RUN_KEY"]'):
+        assert text.count("\n" + line + "\n") == 1, line
+    # the driver comes before the scene is built: without --seed the script runs itself once per seed
+    assert text.index('if sys.argv[1:2] != ["--seed"]:') < text.index("\nSPEC = ") < text.index("\nfinish(run")
+    assert "def elastic_window(" in text and "(mean fc 23.937 MPa, E 8.787 GPa)" in text
+
+
+def test_yade_script_refuses_seeds_whose_scripts_differ_beyond_the_seed(tmp_path):
+    doc, _ = rendered_run(tmp_path, seeds=(1, 2))
+    second = export.final_ucs_runs(doc)[2].parent / "script.py"
+    second.write_text(second.read_text().replace("DAMPING = 0.7", "DAMPING = 0.5"))
+    with pytest.raises(InputError, match="seeds 1 and 2 differ"):
+        export.yade_script(doc)
+    doc["runs"] = [r for r in doc["runs"] if r.get("seed") != 2 or r["kind"] != "ucs"]
+    with pytest.raises(InputError, match="UCS run on seed 2"):
+        export.yade_script(doc)
 
 
 def test_pfc2d_listing_maps_the_cbm_to_linearcbond(tmp_path):
@@ -117,25 +160,39 @@ def test_the_report_hook_writes_what_it_can_and_says_why_not(tmp_path):
 
 @pytest.mark.yade
 @pytest.mark.timeout(300)
-def test_final_set_yade_py_run_by_hand_reproduces_fc_and_E(tmp_path):
-    """The acceptance check: the exported script under Debian's interpreter, without slt, gives the run's
-    fc and E (same packing, same script: within 2%, in fact identical)."""
+def test_final_set_yade_py_run_by_hand_reproduces_each_seed_and_the_mean(tmp_path):
+    """The acceptance check: the exported script under Debian's interpreter, without slt, gives the
+    report's fc and E: each seed's run and the mean over the seeds the report gives (within 2%; in fact
+    identical, one OpenMP thread being deterministic)."""
     from yade_helpers import run_test, yade_or_skip
     profile = yade_or_skip()
-    result, props = run_test(tmp_path / "out", "ucs", micro=MICRO)
-    assert props["status"] == "ok"
+    runs, by_seed = [], {}
+    for seed in (1, 2):
+        result, props = run_test(tmp_path / "out", "ucs", micro=MICRO, seed=seed)
+        assert props["status"] == "ok"
+        by_seed[str(seed)] = {"fc": props["fc"], "E": props["E"]}
+        runs.append({"set": "s", "test": f"ucs seed {seed}", "kind": "ucs", "seed": seed, "status": "ok",
+                     "path": str(result.path)})
+    mean = {q: (by_seed["1"][q] + by_seed["2"][q]) / 2 for q in ("fc", "E")}
+    assert abs(by_seed["1"]["fc"] / by_seed["2"]["fc"] - 1) > 1e-6  # two packings: the mean is not one seed
     doc = {"name": "t", "settings": {"profile": "smoke", "seed": 1},
-           "final": {"set": "s", "micro": MICRO, "simulated": {"fc": props["fc"], "E": props["E"]}},
-           "runs": [{"set": "s", "test": "ucs", "status": "ok", "path": str(result.path)}]}
+           "final": {"set": "s", "micro": MICRO, "simulated": mean, "seeds": [1, 2], "by_seed": by_seed},
+           "runs": runs}
     made = export.write(doc, tmp_path / "rep", ("yade",))
     env = profile.env()  # Debian's interpreter, YADE's py folder, one thread, nothing of the venv
     proc = subprocess.run(profile.command(made["yade"].name), cwd=made["yade"].parent, env=env,
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    line = next(s for s in proc.stdout.splitlines() if s.startswith("final set UCS:"))
-    fc, e = (float(v) for v in re.findall(r"fc ([\d.]+) MPa .* E ([\d.]+) GPa", line)[0])
-    assert fc == pytest.approx(props["fc"] / 1e6, rel=0.02) and e == pytest.approx(props["E"] / 1e9, rel=0.02)
-    assert (tmp_path / "rep" / "final_set_ucs.h5").is_file()
+    got = {}
+    for line in proc.stdout.splitlines():
+        m = re.match(r"final set UCS (seed \d|mean of seeds 1, 2): fc ([\d.]+) MPa .* E ([\d.]+) GPa", line)
+        if m:
+            got[m.group(1)] = (float(m.group(2)), float(m.group(3)))
+    assert set(got) == {"seed 1", "seed 2", "mean of seeds 1, 2"}, proc.stdout
+    for what, ref in (("seed 1", by_seed["1"]), ("seed 2", by_seed["2"]), ("mean of seeds 1, 2", mean)):
+        fc, e = got[what]
+        assert fc == pytest.approx(ref["fc"] / 1e6, rel=0.02) and e == pytest.approx(ref["E"] / 1e9, rel=0.02), what
+    assert (tmp_path / "rep" / "final_set_ucs_seed1.h5").is_file() and (tmp_path / "rep" / "final_set_ucs_seed2.h5").is_file()
 
 
 def test_calibrate_writes_the_export_files_into_its_report_folder(fake_yade, tmp_path):  # noqa: F811

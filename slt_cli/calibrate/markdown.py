@@ -120,7 +120,26 @@ def summary_block(doc: dict) -> list[str]:
             f"tables `{doc['tables']}`.",
             f"- **Software**: slt {doc.get('versions', {}).get('slt', '?')}, YADE "
             f"{doc.get('versions', {}).get('yade', '?')}.",
-            f"- **Cite**: {CITATION}; and slt itself (CITATION.cff).", ""]
+            f"- **Cite**: {CITATION}; and slt itself (CITATION.cff)."] + take_away(doc) + [""]
+    return out
+
+
+def take_away(doc: dict) -> list[str]:
+    """What the export files in the report folder are, and which of the report's numbers the YADE script
+    reproduces (the mean over the seeds, and each seed)."""
+    ex = doc.get("export") or {}
+    files, skipped = ex.get("files") or {}, ex.get("skipped") or {}
+    if not files and not skipped:
+        return []
+    seeds = ", ".join(map(str, (doc.get("final") or {}).get("seeds") or []))
+    what = {"json": "`micro.json` (the final set in SI with units; the simulated values: the mean above and each seed's)",
+            "yade": f"`final_set_yade.py` (without slt: reruns the final set's UCS on seeds {seeds} and prints each "
+                    "seed's fc and E and their mean, which is the fc and E of the table above)",
+            "pfc2d": "`final_set_pfc2d.txt` (PFC2D linear contact bond commands, not tested in PFC)"}
+    out = ["- **Take away** (this folder): " + "; ".join(what[k] for k in what if k in files) + "."]
+    if skipped:  # the reasons may name this machine's paths: they stay in report.json
+        names = {"json": "micro.json", "yade": "final_set_yade.py", "pfc2d": "final_set_pfc2d.txt"}
+        out.append(f"- Not written: {', '.join(names[k] for k in skipped)} (why: `export.skipped` in report.json).")
     return out
 
 
