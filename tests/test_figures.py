@@ -28,8 +28,28 @@ def test_figures_name_their_profile_and_units(plan, tmp_path, monkeypatch):
         for title, xlabel, ylabel in axes:
             for label in (xlabel, ylabel):
                 assert label == "" or label.endswith(")"), (name, label)  # "(MPa)", "(GPa)", "(-)"
-        assert all(s >= 8 for s in legend_sizes), (name, legend_sizes)
+        assert all(s >= 9 for s in legend_sizes), (name, legend_sizes)
     if plan == "I":
         (name, axes, _), = seen
         assert name == "c_tanphi_vs_kk.png" and len(axes) == 2  # c and tan(phi) on their own axes
         assert axes[0][2] == "c (MPa)" and axes[1][2] == "tan φ (-)"
+
+
+def test_the_sensitivity_pareto_chart_names_its_profile_in_readable_fonts(tmp_path, monkeypatch):
+    import json
+
+    import matplotlib.pyplot as plt
+
+    from slt_cli.paths import ROOT
+    from slt_cli.plans import sensitivity
+
+    doc = json.loads((ROOT / "docs/figures/sensitivity/effects-smoke.json").read_text())
+    shown = []
+    monkeypatch.setattr(plt, "close", lambda fig: shown.append(fig))
+    assert sensitivity.pareto_chart(doc, tmp_path / "pareto.png").is_file()
+    fig, = shown
+    assert fig._suptitle.get_text() == "Plackett-Burman screening, profile smoke, seed 1"
+    for ax in fig.axes:
+        if ax.axison:
+            assert ax.get_xlabel().startswith("|standardized effect| t (-)") and ax.xaxis.label.get_fontsize() >= 9
+            assert all(t.get_fontsize() >= 9 for t in ax.get_yticklabels())

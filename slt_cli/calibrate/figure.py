@@ -73,7 +73,7 @@ def tradeoff(doc: dict, png: Path) -> Path | None:
     sc = ax.scatter([p[1] * 100 for p in pts], [p[2] * 100 for p in pts], c=[p[4] for p in pts], cmap="viridis",
                     vmin=0, vmax=0.6, s=40, zorder=3)
     for name, es, ef, r, g in pts:
-        ax.annotate(f"{name} (τ/σ {r:.2g}, γ {g:g})", (es * 100, ef * 100), fontsize=8, xytext=(4, 3),
+        ax.annotate(f"{name} (τ/σ {r:.2g}, γ {g:g})", (es * 100, ef * 100), fontsize=9, xytext=(4, 3),
                     textcoords="offset points")
     fig.colorbar(sc, ax=ax, label="bond range γ")
     ax.set_xlabel("σt error (%)")

@@ -182,17 +182,20 @@ def pareto_chart(doc: dict, path) -> "object":
     done = [(n, r) for n, r in doc["responses"].items() if r.get("complete")]
     if not done:
         return None
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6))
+    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
     for ax, (name, r) in zip(axes.flat, done):
         eff = r["effects"][::-1]  # largest on top
         t = [abs(e["t"]) for e in eff]
         ax.barh([e["label"] for e in eff], t, color=["C3" if e["significant"] else "C0" for e in eff])
         ax.axvline(r["t_ref"], ls="--", color="k", lw=1)
-        ax.set_title(f"{name} ({r['test']})", fontsize=9)
-        ax.set_xlabel(f"|standardized effect|, ref. {r['t_ref']:.3g} (alpha {r['alpha']:g})", fontsize=7)
-        ax.tick_params(labelsize=7)
+        ax.set_title(f"{name} ({r['test']})", fontsize=11)
+        ax.set_xlabel(f"|standardized effect| t (-), ref. {r['t_ref']:.3g} (α {r['alpha']:g})", fontsize=10)
+        ax.tick_params(labelsize=10)
     for ax in list(axes.flat)[len(done):]:
         ax.axis("off")
+    # which runs made it: a smoke screening is not a fast one
+    fig.suptitle(f"Plackett-Burman screening, profile {doc.get('profile', '?')}, seed {doc.get('seed', '?')}",
+                 fontsize=12)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
