@@ -41,6 +41,17 @@ def test_packing_spec_keys_differ_by_seed_and_porosity_not_by_key_order():
     assert plan_packing(dict(reversed(list(a.items())))).key == plan_packing(a).key
 
 
+def test_genesis_friction_is_held_only_when_not_zero_and_not_for_a_lattice():
+    plain = genesis.packing_spec(**PAPER, seed=1)
+    assert "genesis_friction" not in plain
+    assert genesis.packing_spec(**PAPER, seed=1, genesis_friction=0.0) == plain
+    rough = genesis.packing_spec(**PAPER, seed=1, genesis_friction=0.5)
+    assert rough["genesis_friction"] == 0.5 and plan_packing(rough).key != plan_packing(plain).key
+    with pytest.raises(InputError, match="genesis-friction"):
+        genesis.packing_spec(width=8e-3, height=8e-3, rmin=0.2e-3, ratio=1.0, lattice="hex",
+                             genesis_friction=0.5)
+
+
 @pytest.mark.parametrize("kw, field", [
     (dict(width=-1.0), "size"), (dict(rmin=0.0), "rmin"), (dict(ratio=0.5), "ratio"),
     (dict(porosity=0.5), "porosity"), (dict(porosity=0.2), "porosity"), (dict(porosity=0.05), "porosity"), (dict(rmin=5e-3), "too big"), (dict(shrinkk=0.5), "shrinkk"),

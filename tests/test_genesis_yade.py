@@ -42,11 +42,11 @@ def _sockets(pid: int) -> list[str]:
     return out
 
 
-def _genesis(folder, profile, watch_sockets=False):
+def _genesis(folder, profile, watch_sockets=False, spec=SPEC):
     folder.mkdir(parents=True, exist_ok=True)
     out = folder / "packing.h5"
     script = folder / "script.py"
-    script.write_text(render("packing.py.j2", packing_context(SPEC, str(out))))
+    script.write_text(render("packing.py.j2", packing_context(spec, str(out))))
     proc = subprocess.Popen(profile.command(script), env=profile.env(), cwd=folder,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen = []
@@ -193,3 +193,16 @@ def test_packing_file_carries_the_architecture_attributes(runs):
         assert k in attrs, k
     assert attrs["width"] == SPEC["width"] and attrs["height"] == SPEC["height"]
     assert 0 < attrs["n_rattlers"] < attrs["n_disks"] / 4
+
+
+def test_a_frictional_genesis_jams_looser_so_the_same_porosity_overlaps_more(runs, tmp_path):
+    """Frictional disks jam at a lower solid fraction than frictionless ones, so grown to the same
+    porosity they end more compressed: a larger mean overlap (measured at smoke: 1.35% -> 4.8% of R at
+    genesis friction 0.25, docs/cbm-on-yade.md)."""
+    profile, _, (plain_path, _, _), _ = runs
+    rough_spec = genesis.packing_spec(width=8e-3, height=8e-3, rmin=0.2e-3, ratio=1.67, seed=7,
+                                      genesis_friction=0.5)
+    rough_path, _, _ = _genesis(tmp_path / "rough", profile, spec=rough_spec)
+    plain, rough = _read(plain_path)[1], _read(rough_path)[1]
+    assert rough["status"] == "ok" and abs(rough["porosity"] - plain["porosity"]) < 1e-9
+    assert rough["overlap_mean"] > 2.0 * plain["overlap_mean"]

@@ -163,19 +163,24 @@ def human(props: dict, kinds=KINDS) -> str:
                                  f"(default {scenes.OPTIONS['brazilian_loading']}; docs/cbm-on-yade.md)")
 @click.option("--platen-friction", type=float, default=None, metavar="MU",
               help="friction coefficient of the platens (ucs, biaxial) or the Brazilian walls (default 0)")
+@click.option("--genesis-friction", type=float, default=None, metavar="MU",
+              help="disk friction while the random packing grows (default 0, frictionless genesis; "
+                   "docs/cbm-on-yade.md)")
 @profile_option()
 @seed_option()
 @out_option()
 @timeout_option
 @json_option("Print the macro properties (SI) and the HDF5 path as JSON.")
-def run(test, elastic_only, packing, brazilian_loading, platen_friction, profile, seed, out_dir, timeout, as_json, **values):
+def run(test, elastic_only, packing, brazilian_loading, platen_friction, genesis_friction, profile, seed,
+        out_dir, timeout, as_json, **values):
     """Run one simulated lab test TEST and print its macro properties."""
     from ..engine.parse import macro_properties
 
     from .. import progress
 
     spec = build_spec(test, profile, seed, values, elastic_only=elastic_only, packing=packing,
-                      brazilian_loading=brazilian_loading, platen_friction=platen_friction)
+                      brazilian_loading=brazilian_loading, platen_friction=platen_friction,
+                      genesis_friction=genesis_friction)
     ensure_folder(out_dir, "--out")
     show = progress.shown(as_json)
     seconds, how = _estimate(spec, out_dir) if show else (0.0, "")

@@ -32,13 +32,16 @@ LATTICES = ("hex",)  # "lattice": "hex" makes packing.py.j2 lay a hexagonal latt
 
 
 def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: int = 1,
-                 lattice: str | None = None, **overrides) -> dict:
+                 lattice: str | None = None, genesis_friction: float = 0.0, **overrides) -> dict:
     """The normalized spec of one packing (SI); unknown keys are an error.
 
     ``lattice="hex"``: the verification lattice (equal disks, ratio 1; its porosity is the lattice's).
     A random packing's spec has no ``lattice`` key, so its key is what it was before lattices existed.
+    ``genesis_friction``: the disks' friction while they grow (0, the default, is not held in the spec).
     """
     if lattice is not None:
+        if genesis_friction:
+            raise InputError("--genesis-friction is for the random packing, not a lattice")
         return _lattice_spec(width, height, rmin, ratio, seed, lattice, overrides)
     unknown = sorted(set(overrides) - set(GENESIS_DEFAULTS))
     if unknown:
@@ -57,6 +60,8 @@ def packing_spec(width: float, height: float, rmin: float, ratio: float, seed: i
             "rmin": float(rmin), "ratio": float(ratio), "seed": int(seed)}
     for k, v in GENESIS_DEFAULTS.items():
         spec[k] = type(v)(overrides.get(k, v))
+    if genesis_friction:
+        spec["genesis_friction"] = float(genesis_friction)
     # Frictionless disks (radii ratio ~1.67) jam at n ~ 0.18-0.19 in a walled box: a looser target
     # leaves a gas of disks with no contacts (measured: n = 0.20 -> coordination 0.02).
     if not 0.1 <= spec["porosity"] <= MAX_POROSITY:

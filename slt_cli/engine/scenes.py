@@ -67,11 +67,15 @@ K_E_ESTIMATE = 1.5        # table 9 (ratio 1.67): E ~ E_c * RR * K_E
 #   packing: "random" (the genesis of packing.py.j2) or "hex", the verification lattice of equal disks
 #     (docs/cbm-on-yade.md, "Verification packing");
 #   brazilian_loading: "jaws" (clamped arcs of disks at the poles) or "walls" (two flat walls, PFC's);
-#   platen_friction: friction coefficient of the loading platens / walls (ucs, biaxial, Brazilian walls).
-OPTIONS = {"packing": "random", "brazilian_loading": "jaws", "platen_friction": 0.0}
+#   platen_friction: friction coefficient of the loading platens / walls (ucs, biaxial, Brazilian walls);
+#   genesis_friction: disk friction while the random packing grows (0: the frictionless genesis). A
+#     candidate cause of fc's difference from PFC2D (issue 12): other contact fabrics at the same porosity.
+OPTIONS = {"packing": "random", "brazilian_loading": "jaws", "platen_friction": 0.0,
+           "genesis_friction": 0.0}
 OPTION_CHOICES = {"packing": ("random", "hex"), "brazilian_loading": ("jaws", "walls")}
 OPTION_TESTS = {"packing": ("ucs", "tension", "biaxial"), "brazilian_loading": ("brazilian",),
-                "platen_friction": ("ucs", "biaxial", "brazilian")}
+                "platen_friction": ("ucs", "biaxial", "brazilian"),
+                "genesis_friction": ("ucs", "tension", "biaxial", "brazilian", "shear")}
 PACKINGS = OPTION_CHOICES["packing"]
 
 
@@ -211,6 +215,8 @@ def packing_spec(spec: dict, kinds=KINDS) -> dict:
     width, height = specimen_size(spec, kinds)
     m = spec["micro"]
     lattice = {} if option(spec, "packing") == "random" else {"lattice": option(spec, "packing")}
+    if option(spec, "genesis_friction"):
+        lattice["genesis_friction"] = option(spec, "genesis_friction")
     return genesis.packing_spec(width=width, height=height, rmin=m["rmin"], ratio=m["ratio"],
                                 porosity=m["porosity"], seed=int(spec["seed"]), **lattice)
 

@@ -62,6 +62,8 @@ W, H = float(SPEC["width"]), float(SPEC["height"])
 RMIN, RMAX = float(SPEC["rmin"]), float(SPEC["rmin"]) * float(SPEC["ratio"])
 POROSITY = float(SPEC["porosity"])
 SEED = int(SPEC["seed"])
+GENESIS_MU = float(SPEC.get("genesis_friction", 0.0))  # disk friction while growing (0: frictionless)
+GENESIS_KK = 1.0 if GENESIS_MU else 1e9  # kn/ks: a frictional genesis needs a shear stiffness (ks = kn)
 E_GEN = float(SPEC["E_gen"])
 DENSITY = float(SPEC["density"])
 SHRINK = float(SPEC["shrink"])
@@ -205,9 +207,9 @@ def genesis():
     x, y = place(radii)
     if VERBOSE:
         print("placed %d disks in %.2f s" % (len(radii), time.time() - T0))
-    # genesis contacts: every disk-disk kn = E_GEN*T, frictionless; walls frictionless
+    # genesis contacts: every disk-disk kn = E_GEN*T, friction GENESIS_MU (0 by default); walls frictionless
     # (materials made at the drawn radii: young = E_GEN*T/R gives kn = E_GEN*T at full size)
-    ids = add_disks(x, y, radii, DENSITY, E_c=E_GEN, kk=1e9, mu=0.0)
+    ids = add_disks(x, y, radii, DENSITY, E_c=E_GEN, kk=GENESIS_KK, mu=GENESIS_MU)
     for b, r in zip(ids, radii):
         O.bodies[b].shape.radius = float(r) * SHRINK
     walls = [add_wall(0.0, 0, 1, 0.0, E_GEN), add_wall(W, 0, -1, 0.0, E_GEN),
