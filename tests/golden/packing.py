@@ -261,8 +261,11 @@ def genesis():
     overlap = float(np.mean(pds)) if pds else 0.0
     porosity = 1.0 - float(np.sum(math.pi * rs ** 2)) / (W * H)
     if co["all"] < 3.0:
-        raise RuntimeError("porosity %.3f is looser than frictionless disks jam: coordination %.2f; "
-                           "use a porosity of 0.18 or less" % (porosity, co["all"]))
+        # equal disks (Rmax/Rmin ~ 1) order into lattice patches instead of jamming at n = 0.16
+        # (measured: Rmin 0.1 and 0.2 mm, ratio 1 -> coordination 0.1); friction while growing jams them
+        raise RuntimeError("porosity %.3f is looser than these disks jam without friction: coordination "
+                           "%.2f; use a denser porosity, or --genesis-friction 0.25 (equal disks need it)"
+                           % (porosity, co["all"]))
     s_in = contact_stress(ids)
     EXTRA.update(coordination_no_rattlers=co["no_rattlers"], n_rattlers=co["n_rattlers"],
                  n_contacts=co["n_contacts"], stress=s_in, wall_stress_x=sx, wall_stress_y=sy,
