@@ -26,7 +26,8 @@ RR = 1 / 3
 class Model:
     """micro -> macro with known laws (the 'truth'); ``calls`` counts evaluations."""
 
-    def __init__(self, k_b=0.817, gamma=(1.2, 2.0, 1.0), scale=1.15, noise=0.0, biaxial_factor=0.95):
+    def __init__(self, k_b=0.817, gamma=(1.2, 2.0, 1.0, -0.8, 2.5), scale=1.15, noise=0.0, biaxial_factor=0.95):
+        # gamma: d ln(sigma_t, fc, E, nu, N_phi)/d bond range (the seeds are 1.45, 2.23, 1.15, -1.2, 2.0)
         self.k_b, self.g, self.scale, self.noise, self.bx = k_b, gamma, scale, noise, biaxial_factor
         self.calls = 0
 
@@ -40,12 +41,12 @@ class Model:
         c, kk, g = COEFS, m["kk"], m.get("bond_range", 0.0)
         wobble = 1 + self.noise * math.sin(7.3 * seed + 1.1)
         tan_phi = c["b_s"] * (1 - c["c_s"] / (m["mu"] + c["d_s"])) * 1.2
-        n_phi = (math.sqrt(1 + tan_phi ** 2) + tan_phi) ** 2
+        n_phi = (math.sqrt(1 + tan_phi ** 2) + tan_phi) ** 2 * math.exp(self.g[4] * g)
         fc = self.fc(m) * wobble
         return {"sigma_t": m["sigma_cn"] * RR * self.k_b * math.exp(self.g[0] * g) * wobble,
                 "fc": fc,
                 "E": 2 * m["E_c"] * RR * (c["e_U"] + c["f_U"] / (kk + c["g_U"])) * 0.9 * math.exp(self.g[2] * g),
-                "nu": (kk - 1) / (c["h_U"] * 1.1 * kk + 1),
+                "nu": (kk - 1) / (c["h_U"] * 1.1 * kk + 1) * math.exp(self.g[3] * g),
                 "tx": lambda s3: self.bx * fc + s3 * n_phi}
 
     def lab(self, m, seed=7, confinings=(1e6, 6e6)):

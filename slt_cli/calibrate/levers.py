@@ -29,9 +29,11 @@ from ..inputs import BOND_RANGE_MAX
 # bonds' role without changing fc
 STRENGTH_RATIO = (0.5, 3.0)
 # d ln(property)/d gamma, mean slope over gamma 0-0.6 at smoke (fc-over-sigma-t-probe.md, tau_cs 40 MPa):
-# sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa.  nu was not measured there:
-# seeded 0 (the sandstone runs here gave no consistent sign), the secant updates learn it.
-GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": 0.0}
+# sigma_t 8.92 -> 21.27 MPa, fc 38.56 -> 146.75 MPa, E 6.78 -> 13.52 GPa.  nu and N_phi (the slope of
+# the biaxial peaks in sigma3) from the sandstone's smoke calibrations (docs/cbm-on-yade.md, bond range):
+# gamma 0.08 gave nu 0.199/0.218 (seeds 1/2) against 0.228/0.241 at gamma 0, N_phi 4.4 against 3.0-3.5;
+# gamma 0.31 N_phi 7.6.  Seeded low (-1.2 and 2.0): the secant updates refit them from the runs.
+GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": -1.2, "n_phi": 2.0}
 
 
 @dataclass(frozen=True)
@@ -231,9 +233,10 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
     }
     # Mohr-Coulomb from the biaxial peaks (eq. 23): c = b/(2 sqrt(N_phi)) moves like fc and falls with
     # N_phi; phi = 2 (atan(sqrt(N_phi)) - 45 deg), so d ln phi = sqrt(N_phi)/((1 + N_phi) phi) d ln N_phi
-    dphi = dn * math.sqrt(n) / ((1 + n) * phi) if phi > 0 else dn
-    rows["c"] = {**rows["fc"], "mu": -dn / 2}
-    rows["phi"] = {"mu": dphi}
+    k_phi = math.sqrt(n) / ((1 + n) * phi) if phi > 0 else 1.0
+    g_n = GAMMA_SLOPES["n_phi"]
+    rows["c"] = {**rows["fc"], "mu": -dn / 2, "bond_range": GAMMA_SLOPES["fc"] - g_n / 2}
+    rows["phi"] = {"mu": k_phi * dn, "bond_range": k_phi * g_n}
     J = np.zeros((len(tgts), len(active)))
     for i, t in enumerate(tgts):
         if t.kind == "triaxial":
@@ -241,6 +244,7 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
             share = max(0.3, 1.0 - t.confining * n / t.lab)
             row = {k: share * v for k, v in rows["fc"].items()}
             row["mu"] = (1.0 - share) * dn
+            row["bond_range"] = share * GAMMA_SLOPES["fc"] + (1.0 - share) * GAMMA_SLOPES["n_phi"]
         else:
             row = rows[t.kind]
         for j, lv in enumerate(active):

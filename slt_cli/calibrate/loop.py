@@ -37,6 +37,9 @@ def _met(solver: Solver, p: Point) -> bool:
 def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dict]], *, seeds: tuple,
              max_iter: int, budget: int, cost: Callable[[bool, int], int],
              progress: Callable[[str], None] = lambda m: None) -> LoopResult:
+    """Candidates and iterations run on the first seed; a set that meets the kept targets there (with the
+    seed offsets measured so far, ``Solver.seed_offsets``) is replicated on the other seeds before the
+    search goes on, and the final set always is: the tolerance is judged on the mean."""
     used = 0
     log: list = []
     first = seeds[:1]
@@ -45,8 +48,16 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
         used += cost(False, 1)
     best = solver.best()
     log.append({"stage": "candidates", "sets": [n for n, _ in candidates], "best": best and best.name})
-    now, n, stop = first, 0, None
+    n, stop = 0, None
     replicate_cost = cost(True, len(seeds) - 1)
+
+    def replicate(p: Point, why: str) -> None:
+        nonlocal used
+        progress(f"{p.name} {why} on seed {p.seeds[0]}: replicating on seeds "
+                 f"{', '.join(map(str, seeds[len(p.seeds):]))}")
+        used += _replicate(solver, evaluate, p, seeds, cost)
+        log.append({"stage": "replicate", "set": p.name, "seeds": list(seeds)})
+
     while stop is None:
         prop = solver.propose()
         if isinstance(prop, Stop):
@@ -58,42 +69,44 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
                 _refresh(solver, b, evaluate(b.name, b.micro, base=b.base, seeds=b.seeds or first, full=True))
                 log.append({"stage": "complete", "set": b.name})
                 continue
-            fin = solver.final(seeds=len(now))
-            if prop.reason.startswith("converged") and fin is not None and len(fin.seeds) < len(seeds):
-                progress(f"{fin.name} meets every target on seed {fin.seeds[0]}: replicating on seeds "
-                         f"{', '.join(map(str, seeds[len(fin.seeds):]))}")
-                used += _replicate(solver, evaluate, fin, seeds, cost)
-                log.append({"stage": "replicate", "set": fin.name, "seeds": list(seeds)})
-                now = seeds  # from here on every set runs on every seed: the tolerance is judged on the mean
+            fin = solver.final()
+            if (prop.reason.startswith("converged") and fin is not None and len(fin.seeds) < len(seeds)
+                    and used + replicate_cost <= budget):
+                replicate(fin, "meets every target")
                 continue
             stop = prop.reason
             log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
             break
-        step_cost = cost(True, len(now)) + (0 if len(now) == len(seeds) else replicate_cost)
+        if solver.kept_met(prop.base) and len(prop.base.seeds) < len(seeds) and used + replicate_cost <= budget:
+            # a set meeting every kept target on one seed: known on the mean before the search goes on
+            replicate(prop.base, "meets every kept target")
+            continue
+        step_cost = cost(True, 1) + replicate_cost
         if n >= max_iter:
             stop = f"max_iter ({max_iter}) iterations without meeting every target"
         elif used + step_cost > budget:
-            stop = (f"run budget ({budget}) reached: {used} runs used, the next iteration needs {cost(True, len(now))}"
-                    + ("" if len(now) == len(seeds) else f" and the final set's other seeds {replicate_cost}"))
+            stop = (f"run budget ({budget}) reached: {used} runs used, the next iteration needs {cost(True, 1)}"
+                    + (f" and the final set's other seeds {replicate_cost}" if replicate_cost else ""))
         if stop:
             log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
             break
         n += 1
         micro = to_micro(prop.x, solver.levers, prop.base.micro)
         progress(_describe(f"iteration {n}", micro, prop))
-        p = evaluate(f"iter{n}", micro, base=prop.base.name, seeds=now, full=True)
-        used += cost(True, len(now))
+        p = evaluate(f"iter{n}", micro, base=prop.base.name, seeds=first, full=True)
+        used += cost(True, 1)
         solver.add(p)
         log.append({"stage": f"iteration {n}", "set": p.name, "from": prop.base.name, "micro": micro,
                     "failed": p.failed, "radius": solver.radius,
                     "predicted": prop.predicted, **_analysis(prop.analysis)})
-    fin = solver.final(seeds=len(now))
+    fin = solver.final()
     if fin is not None and not solver.complete(fin):  # e.g. max_iter 0: the biaxial tests still belong to it
         used += cost(True, 1) - cost(False, 1)
         _refresh(solver, fin, evaluate(fin.name, fin.micro, base=fin.base, seeds=fin.seeds or first, full=True))
-    if fin is not None and not fin.failed and len(fin.seeds) < len(seeds):
-        used += _replicate(solver, evaluate, fin, seeds, cost)
-        log.append({"stage": "replicate", "set": fin.name, "seeds": list(seeds)})
+    on_mean = any(len(p.seeds) >= len(seeds) and solver.complete(p) for p in solver.points)
+    if (fin is not None and not fin.failed and len(fin.seeds) < len(seeds)
+            and (used + replicate_cost <= budget or not on_mean)):
+        replicate(fin, "is the best set")
     fin = solver.final(seeds=len(seeds))
     converged = fin is not None and _met(solver, fin)
     if converged:
@@ -110,7 +123,7 @@ def _replicate(solver: Solver, evaluate: Evaluate, p: Point, seeds: tuple, cost)
 
 def _refresh(solver: Solver, p: Point, q: Point) -> None:
     """Replace ``p``'s results by ``q``'s (more tests or more seeds of the same set)."""
-    p.values, p.spread, p.seeds, p.failed = q.values, q.spread, q.seeds, q.failed
+    p.values, p.spread, p.seeds, p.failed, p.per_seed = q.values, q.spread, q.seeds, q.failed, q.per_seed
 
 
 def _analysis(an) -> dict:

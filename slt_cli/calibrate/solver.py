@@ -3,8 +3,9 @@
 Every simulated set is a ``Point``: its levers ``x`` (``levers.py``) and the simulated value of each
 target.  The residual of a target is ln(sim/lab).  Each iteration:
 
-  1. base = the best point so far (``merit``; a target not simulated at a point is predicted from the
-     nearest point that has it, through the Jacobian);
+  1. base = the best point so far (``rank``; a target not simulated at a point is predicted from the
+     nearest point that has it, through the Jacobian; a set run on the first seed only carries the seed
+     offsets measured on the sets run on every seed, ``seed_offsets``);
   2. reach analysis: the bounded least-squares problem over the levers' ranges, as far as the runs support
      a linear model (``REACH`` lever steps beyond the values simulated so far: the model's responses
      saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together.  When some cannot, the lowest-priority one among those that
@@ -13,12 +14,14 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
      Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
      base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
-     ``W_GIVEN_UP`` in half steps (the secondary optimisation, which must not lose the kept targets).
+     ``W_GIVEN_UP`` while the kept ones are aimed within ``SECONDARY_AIM`` of the tolerance (the secondary
+     optimisation, which must not lose the kept targets to the seed scatter).
 
 Before each step the Jacobian is refitted from every run so far (``update_jacobian``: a multi-secant,
 least-change generalisation of Broyden's update, with the SLT seed as the prior); ``add`` adapts the trust
 radius (halved after a failed or worse point, grown after a better one).  Given-up
-targets only break ties in ``final``: they never make another target's best set lose.
+targets rank only sets that meet every kept target (``rank``, for the base and the final set): they never
+make another target's best set lose.
 
 Pure (numpy and scipy); ``verify.py`` simulates the points.
 """
@@ -41,6 +44,10 @@ COMPROMISE_ROUNDS = 6  # reweightings that look for a step meeting every kept ta
 MIN_SECANT = 1e-3    # |dx| below which a secant pair is noise
 REACH = 2.0          # the reach analysis trusts the linear model this many lever steps beyond the runs
 PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
+# The secondary optimisation (every kept target met, a given-up one pulls): its steps keep the kept targets
+# predicted within SECONDARY_AIM of the tolerance, a margin for the seed scatter (smoke: several %)
+SECONDARY_SCALE = 1.0
+SECONDARY_AIM = 0.5
 
 
 @dataclass
@@ -53,6 +60,7 @@ class Point:
     failed: str | None = None         # why it could not be evaluated
     spread: dict = field(default_factory=dict)   # target name -> half the range over seeds
     seeds: tuple = ()
+    per_seed: dict = field(default_factory=dict)  # seed -> {target name: value} (the seed offsets)
 
     def residual(self, t: Target) -> float | None:
         v = self.values.get(t.name)
@@ -106,7 +114,7 @@ class Solver:
             return
         if base is None or base.failed:
             return
-        worse = self.merit(p) > self.merit(base)
+        worse = self.rank(p) > self.rank(base)
         self.radius = max(0.125, self.radius * 0.5) if worse else min(1.0, self.radius * 1.5)
 
     def update_jacobian(self, base: Point) -> None:
@@ -120,9 +128,11 @@ class Solver:
         """
         J = self.J0.copy()
         others = [q for q in self.points if q is not base and not q.failed]
+        off = self.seed_offsets()
         for i, t in enumerate(self.targets):
-            rb = base.residual(t)
-            pairs = [(q.x - base.x, q.residual(t) - rb) for q in others if rb is not None and q.residual(t) is not None]
+            rb = self.res(base, t, off)
+            pairs = [(q.x - base.x, self.res(q, t, off) - rb) for q in others
+                     if rb is not None and self.res(q, t, off) is not None]
             pairs = [(dx, dr) for dx, dr in pairs if float(dx @ dx) >= MIN_SECANT ** 2]
             if not pairs:
                 continue
@@ -137,16 +147,38 @@ class Solver:
         self.J = clip_jacobian(J, self.targets, self.levers)
 
     # -- residuals and merit -----------------------------------------------------------------------
+    def seed_offsets(self) -> dict:
+        """Per target, ln(mean over the seeds / the first seed's value), averaged over the sets run on every
+        seed.  A set run on the first seed only is judged as its mean would be: a packing's offset is much
+        the same from set to set (smoke, sandstone: seed 2 gave sigma_t -25% to -19% and the 1 MPa peak
+        -5% to -10% in four sets), and the tolerance is judged on the mean."""
+        out = {}
+        for t in self.targets:
+            d = [t.residual(p.values[t.name]) - t.residual(p.per_seed[p.seeds[0]][t.name])
+                 for p in self.points if not p.failed and len(p.seeds) > 1 and p.values.get(t.name)
+                 and p.per_seed.get(p.seeds[0], {}).get(t.name)]
+            if d:
+                out[t.name] = float(np.mean(d))
+        return out
+
+    def res(self, p: Point, t: Target, offsets: dict | None = None) -> float | None:
+        """p's ln error of t as a mean over the seeds: a one-seed set carries the measured seed offset."""
+        r = p.residual(t)
+        if r is None or len(p.seeds) != 1:
+            return r
+        return r + (self.seed_offsets() if offsets is None else offsets).get(t.name, 0.0)
+
     def residuals(self, p: Point, predict: bool = True) -> np.ndarray:
         """ln errors at ``p``; a target not simulated there is predicted from the nearest point that has it."""
         out = np.full(len(self.targets), np.nan)
+        off = self.seed_offsets()
         for i, t in enumerate(self.targets):
-            r = p.residual(t)
+            r = self.res(p, t, off)
             if r is None and predict:
                 have = [q for q in self.points if not q.failed and q.residual(t) is not None]
                 if have:
                     q = min(have, key=lambda q: float(np.abs(q.x - p.x).max()))
-                    r = q.residual(t) + float(self.J[i] @ (p.x - q.x))
+                    r = self.res(q, t, off) + float(self.J[i] @ (p.x - q.x))
             out[i] = np.nan if r is None else r
         return out
 
@@ -154,20 +186,32 @@ class Solver:
         g = self.given_up if given_up is None else given_up
         return np.array([W_GIVEN_UP if t.name in g else 1.0 for t in self.targets])
 
-    def merit(self, p: Point) -> float:
+    def rank(self, p: Point) -> tuple:
+        """How good a set is, lexicographically: the kept targets' worst excess over the tolerance; then,
+        among sets meeting every kept target, the given-up targets' errors; then the kept targets' sum of
+        squares.  A given-up target only ranks sets that all meet every kept target, so it is never the
+        reason another target's best set loses (as base of the next step or as the final set)."""
         if p.failed:
-            return math.inf
+            return (math.inf, math.inf, math.inf)
         r = self.residuals(p)
-        w = self.weights()
-        ok = ~np.isnan(r)
-        return float(np.sum((w[ok] * r[ok]) ** 2)) if ok.any() else math.inf
+        kept = [i for i, t in enumerate(self.targets) if t.name not in self.given_up and not math.isnan(r[i])]
+        given = [i for i, t in enumerate(self.targets) if t.name in self.given_up and not math.isnan(r[i])]
+        excess = max((max(0.0, abs(math.expm1(r[i])) - self.tol) for i in kept), default=0.0)
+        return (excess, sum(abs(r[i]) for i in given) if excess == 0 else 0.0,
+                float(np.sum(r[kept] ** 2)) if kept else math.inf)
+
+    def kept_met(self, p: Point) -> bool:
+        """Every target not given up is simulated at p and within the tolerance (as a mean over seeds)."""
+        r = self.residuals(p, predict=False)
+        return not p.failed and all(not math.isnan(r[i]) and abs(math.expm1(r[i])) <= self.tol
+                                    for i, t in enumerate(self.targets) if t.name not in self.given_up)
 
     def best(self) -> Point | None:
         """The base of the next step: the best complete point (every target simulated) when there is one;
         a target predicted for an incomplete point is a guess, never a reason to prefer it."""
         ok = [p for p in self.points if not p.failed]
         ok = [p for p in ok if self.complete(p)] or ok
-        return min(ok, key=self.merit) if ok else None
+        return min(ok, key=self.rank) if ok else None
 
     # -- the linear problems -------------------------------------------------------------------------
     def _solve(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, free: list[int],
@@ -222,7 +266,8 @@ class Solver:
         return Analysis(given, {t.name: float(pred[i]) for i, t in enumerate(self.targets)
                                 if not math.isnan(pred[i])}, freed)
 
-    def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0):
+    def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0,
+                    aim: float = 0.9):
         """Least squares aims every residual at 0; a target with full weight that it leaves beyond the
         tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims at
         a compromise with all of them inside the tolerance when the linear model has one.
@@ -232,7 +277,7 @@ class Solver:
             dx = self._solve(x0, r, w, trust, self._free(), scale)
             pred = r + self.J @ dx
             miss = [i for i in range(len(self.targets))
-                    if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > 0.9 * self.tol_r]
+                    if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > aim * self.tol_r]
             if not miss:
                 break
             w[miss] *= 2.0
@@ -278,14 +323,13 @@ class Solver:
             base = again
         # Priority order: while a kept target misses at the base, given-up targets do not pull at all;
         # once every kept target is met they pull with W_GIVEN_UP, in half steps (keep the kept ones met).
-        r = self.residuals(base, predict=False)
-        kept_met = all(not math.isnan(r[i]) and abs(math.expm1(r[i])) <= self.tol
-                       for i, t in enumerate(self.targets) if t.name not in self.given_up)
+        kept_met = self.kept_met(base)
         w = self.weights()
         if not kept_met:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
-        dx, _, _ = self._compromise(base.x, self.residuals(base), w, True, 0.5 if secondary else 1.0)
+        dx, _, _ = self._compromise(base.x, self.residuals(base), w, True, SECONDARY_SCALE if secondary else 1.0,
+                                    SECONDARY_AIM if secondary else 0.9)
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "
@@ -318,20 +362,9 @@ class Solver:
         return not p.failed and all(p.residual(t) is not None for t in self.targets)
 
     def final(self, seeds: int = 1) -> Point | None:
-        """The set to report: the kept targets decide (worst excess over the tolerance), given-up targets
-        break ties only, so a given-up target never makes another target's best set lose.  Sets run on
-        ``seeds`` seeds or more come first: a mean over seeds is not compared with one seed's values."""
+        """The set to report, by ``rank``: the kept targets decide, given-up targets rank only sets that
+        meet every kept one.  Sets run on ``seeds`` seeds or more come first: the tolerance is judged on
+        a mean over the seeds, never on one seed's values."""
         pool = [p for p in self.points if self.complete(p)] or [p for p in self.points if not p.failed]
         pool = [p for p in pool if len(p.seeds) >= seeds] or pool
-        if not pool:
-            return None
-
-        def key(p: Point):
-            r = self.residuals(p)
-            excess = [max(0.0, abs(math.expm1(r[i])) - self.tol) for i, t in enumerate(self.targets)
-                      if t.name not in self.given_up and not math.isnan(r[i])]
-            given = [abs(r[i]) for i, t in enumerate(self.targets)
-                     if t.name in self.given_up and not math.isnan(r[i])]
-            return (max(excess, default=0.0), sum(given), self.merit(p))
-
-        return min(pool, key=key)
+        return min(pool, key=self.rank) if pool else None

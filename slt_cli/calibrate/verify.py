@@ -224,8 +224,10 @@ class Verification:
                 spread[tg.name] = float((max(got) - min(got)) / 2)
         if not failed and not all(n in values for n in ("fc", "sigma_t", "E") if n in self.names):
             failed = "a run finished without the properties it should give"
+        per_seed = {s: {tg.name: t.by_seed[s][tg.name] for tg in self.solver.targets
+                        if tg.name in t.by_seed.get(s, {})} for s in seeds}
         return Point(name, micro, L.to_x(micro, self.solver.levers), values, base=base, failed=failed,
-                     spread=spread, seeds=tuple(seeds))
+                     spread=spread, seeds=tuple(seeds), per_seed=per_seed)
 
     def _record(self, res, spec) -> dict:
         if res is None:  # interrupted before it ran
