@@ -180,11 +180,14 @@ def test_a_given_up_target_never_discards_another_targets_best_set():
     s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
     x = to_x(start, act)
     meets_fc = Point("a", start, x, {"sigma_t": 12e6, "fc": 65e6, "E": 9e9, "nu": 0.2})
-    close_st = Point("b", start, x + 0.1, {"sigma_t": 6.5e6, "fc": 50e6, "E": 9e9, "nu": 0.2})
+    # fc -10.6 %, just beyond the tolerance, and sigma_t close: on a sum of squares with the given-up
+    # target weighted in, "b" would win
+    close_st = Point("b", start, x + 0.1, {"sigma_t": 6.5e6, "fc": 57.2e6, "E": 9e9, "nu": 0.2})
     s.add(meets_fc)
     s.add(close_st)
     s.given_up = {"sigma_t": "out of reach"}
     assert s.final().name == "a"
+    assert s.best().name == "a"  # nor as the base of the next step
     # and among sets meeting every kept target, the given-up one's error breaks the tie
     better_st = Point("c", start, x + 0.2, {"sigma_t": 10e6, "fc": 66e6, "E": 9.1e9, "nu": 0.2})
     s.add(better_st)
@@ -259,3 +262,24 @@ def test_the_final_set_is_judged_on_every_seed():
     solver, res = calibrate(model, model.lab(TRUTH), names=("E", "nu", "fc"), tolerance=0.05)
     assert res.final.seeds == (1, 2) and res.runs <= 30
     assert res.final.values["fc"] == pytest.approx(np.mean([model.macro(res.final.micro, s)["fc"] for s in (1, 2)]))
+
+
+def test_a_one_seed_set_is_judged_as_its_mean_would_be():
+    # the sets run on both seeds show seed 2's packing 10 % weaker in fc: a set run on seed 1 only is
+    # ranked (and a converged stop judged) with that offset, so a seed-1 set at +8 % is not "met"
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}
+    tg = targets(lab, ("E", "nu", "fc"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=False)
+    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
+    x = to_x(start, act)
+    both = Point("a", start, x, {"fc": 57e6, "E": 9e9, "nu": 0.2}, seeds=(1, 2),
+                 per_seed={1: {"fc": 60e6, "E": 9e9, "nu": 0.2}, 2: {"fc": 54e6, "E": 9e9, "nu": 0.2}})
+    one = Point("b", start, x + 0.1, {"fc": 64e6, "E": 9e9, "nu": 0.2}, seeds=(1,), per_seed={1: {"fc": 64e6}})
+    s.add(both)
+    s.add(one)
+    assert s.seed_offsets()["fc"] == pytest.approx(math.log(57 / 60))
+    fc = [t.name for t in tg].index("fc")
+    assert s.residuals(one)[fc] == pytest.approx(math.log(64 / 64 * 57 / 60))
+    assert s.residuals(both)[fc] == pytest.approx(math.log(57 / 64))  # a mean is taken as it is
+    assert s.kept_met(one) and not s.kept_met(both)

@@ -34,6 +34,19 @@ STRENGTH_RATIO = (0.5, 3.0)
 # gamma 0.08 gave nu 0.199/0.218 (seeds 1/2) against 0.228/0.241 at gamma 0, N_phi 4.4 against 3.0-3.5;
 # gamma 0.31 N_phi 7.6.  Seeded low (-1.2 and 2.0): the secant updates refit them from the runs.
 GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": -1.2, "n_phi": 2.0}
+# bond_range auto: a lab fc/sigma_t above FC_SIGMA_T_AT_GAMMA0 (the largest measured at gamma 0: smoke
+# 3.1-5.3 over seeds and strength ratios, fast 4.3-5.2) is out of reach at gamma 0 from the outset, so the
+# candidates start at AUTO_GAMMA (the probe: fc/sigma_t 5.2-7.2 from gamma 0.25 on, saturating) instead
+# of spending iterations to find it out
+FC_SIGMA_T_AT_GAMMA0 = 5.5
+AUTO_GAMMA = 0.25
+
+
+def auto_bond_range(lab: dict) -> float:
+    """Where ``bond_range: auto`` starts: AUTO_GAMMA when the lab's fc/sigma_t is out of reach at 0."""
+    if not lab.get("sigma_t") or not lab.get("fc"):
+        return 0.0
+    return AUTO_GAMMA if lab["fc"] / lab["sigma_t"] > FC_SIGMA_T_AT_GAMMA0 else 0.0
 
 
 @dataclass(frozen=True)
@@ -64,7 +77,7 @@ def levers(start: dict, *, triaxial: bool, kk_free: bool = True, bond_range: boo
     if triaxial:
         out.append(Lever("mu", True, 0.1, 5.0, math.log(2), "triaxial peaks (eq. 26)"))
     if bond_range:
-        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.3, "fc/sigma_t (bond range)"))
+        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.15, "fc/sigma_t, triaxial (bond range)"))
     return out
 
 

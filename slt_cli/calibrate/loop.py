@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .levers import levers, seed_jacobian, targets, to_micro
+from .levers import FC_SIGMA_T_AT_GAMMA0, levers, seed_jacobian, targets, to_micro
 from .solver import Point, Proposal, Solver, Stop
 
 
@@ -154,4 +154,10 @@ def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tol
     active = levers(start, triaxial=any(t.kind in ("triaxial", "c", "phi") for t in tgts), kk_free=kk_free,
                     bond_range=auto)
     J0 = seed_jacobian(start, tgts, active, coefs, tables)
-    return Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto else set())
+    started = auto and start.get("bond_range", 0.0) > 0  # the candidates start at auto_bond_range(lab)
+    s = Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto and not started else set())
+    if started:
+        s.events.append(f"bond range started at {start['bond_range']:g}: the lab's fc/sigma_t "
+                        f"{lab['fc'] / lab['sigma_t']:.3g} is beyond the {FC_SIGMA_T_AT_GAMMA0:g} the model "
+                        f"reaches at gamma 0 (measured; docs/cbm-on-yade.md)")
+    return s

@@ -46,8 +46,9 @@ REACH = 2.0          # the reach analysis trusts the linear model this many leve
 PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secants (lever units)
 # The secondary optimisation (every kept target met, a given-up one pulls): its steps keep the kept targets
 # predicted within SECONDARY_AIM of the tolerance, a margin for the seed scatter (smoke: several %)
-SECONDARY_SCALE = 1.0
+SECONDARY_SCALE = 0.5
 SECONDARY_AIM = 0.5
+STEP_AIM = 0.7       # a step while a kept target misses: every kept one aimed within 70 % of the tolerance
 
 
 @dataclass
@@ -267,7 +268,7 @@ class Solver:
                                 if not math.isnan(pred[i])}, freed)
 
     def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0,
-                    aim: float = 0.9):
+                    aim: float = 0.9):  # aim: the share of the tolerance a full-weight target is aimed within
         """Least squares aims every residual at 0; a target with full weight that it leaves beyond the
         tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims at
         a compromise with all of them inside the tolerance when the linear model has one.
@@ -329,7 +330,7 @@ class Solver:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
         dx, _, _ = self._compromise(base.x, self.residuals(base), w, True, SECONDARY_SCALE if secondary else 1.0,
-                                    SECONDARY_AIM if secondary else 0.9)
+                                    SECONDARY_AIM if secondary else STEP_AIM)
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "

@@ -254,9 +254,9 @@ class Verification:
 
     # -- the stages --------------------------------------------------------------------------
     def candidates(self) -> list[tuple[str, dict]]:
-        """The analytic sets; at a fixed bond range gamma > 0 they are shifted by the probe's slopes
+        """The analytic sets; at a bond range gamma > 0 (fixed, or where auto starts) they are shifted by the probe's slopes
         (E ~ exp(1.15 gamma) etc., levers.GAMMA_SLOPES), since the tables hold gamma = 0 only."""
-        g = self.s.bond_range if self.s.bond_range != "auto" else 0.0
+        g = self.s.bond_range if self.s.bond_range != "auto" else L.auto_bond_range(self.lab)
         out = []
         for c in self.start.candidates:
             strength = math.exp(-L.GAMMA_SLOPES["sigma_t" if c.equation == "11" else "fc"] * g)
