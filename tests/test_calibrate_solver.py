@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from slt_cli.calibrate.levers import (
-    clip_jacobian, levers, seed_jacobian, targets, to_micro, to_x,
+    GAMMA_SLOPES, auto_bond_range, clip_jacobian, levers, seed_jacobian, targets, to_micro, to_x,
 )
 from slt_cli.calibrate.loop import make_solver, run_loop
 from slt_cli.calibrate.solver import Point, Solver
@@ -26,7 +26,7 @@ RR = 1 / 3
 class Model:
     """micro -> macro with known laws (the 'truth'); ``calls`` counts evaluations."""
 
-    def __init__(self, k_b=0.817, gamma=(1.2, 2.0, 1.0, -0.8, 2.5), scale=1.15, noise=0.0, biaxial_factor=0.95):
+    def __init__(self, k_b=0.817, gamma=(1.2, 2.0, 1.0, -0.8, 1.8), scale=1.15, noise=0.0, biaxial_factor=0.95):
         # gamma: d ln(sigma_t, fc, E, nu, N_phi)/d bond range (the seeds are 1.45, 2.23, 1.15, -1.2, 2.0)
         self.k_b, self.g, self.scale, self.noise, self.bx = k_b, gamma, scale, noise, biaxial_factor
         self.calls = 0
@@ -86,8 +86,11 @@ def start_for(lab):
 def calibrate(model, lab, names=("E", "nu", "fc", "triaxial", "sigma_t"), tolerance=0.1, bond_range=0.0,
               seeds=(1, 2), max_iter=8, budget=30):
     cands = start_for(lab)
-    if bond_range not in (0.0, "auto"):
-        cands = [(n, {**m, "bond_range": bond_range}) for n, m in cands]
+    g = auto_bond_range(lab) if bond_range == "auto" else bond_range
+    if g:  # as verify.candidates: shifted by the seeded slopes
+        cands = [(n, {**m, "bond_range": g, "E_c": m["E_c"] * math.exp(-GAMMA_SLOPES["E"] * g),
+                      **{k: m[k] * math.exp(-GAMMA_SLOPES["sigma_t" if n == "brazilian" else "fc"] * g)
+                         for k in ("sigma_cn", "tau_cs")}}) for n, m in cands]
     solver = make_solver(lab, names, cands[0][1], COEFS, tolerance, bond_range=bond_range)
     box = [solver]
     n_tx = len(lab["triaxial"]) if "triaxial" in names else 0
@@ -154,20 +157,23 @@ def test_an_unreachable_sigma_t_is_given_up_and_the_rest_is_met():
     assert res.runs <= 30
 
 
-def test_bond_range_auto_is_freed_only_when_needed_and_lowers_the_sigma_t_error():
+def test_bond_range_auto_starts_or_is_freed_only_when_needed_and_lowers_the_sigma_t_error():
     model, lab = _sandstone_like()
     s0, r0 = calibrate(model, lab, bond_range=0.0)
     sa, ra = calibrate(model, lab, bond_range="auto")
-    assert "bond_range" not in sa.frozen and any("bond range freed" in e for e in sa.events)
+    # the lab's fc/sigma_t 10.7 is beyond what gamma 0 reaches: auto starts at AUTO_GAMMA
+    assert "bond_range" not in sa.frozen and any("bond range started at 0.25" in e for e in sa.events)
     e0 = abs(r0.final.values["sigma_t"] / lab["sigma_t"] - 1)
     ea = abs(ra.final.values["sigma_t"] / lab["sigma_t"] - 1)
     assert ea < e0 - 0.1, (e0, ea)
-    assert ra.final.micro["bond_range"] > 0.2
     for t in sa.targets:
         if t.name != "sigma_t":
             assert abs(t.error(ra.final.values[t.name])) <= 0.1, t.name
-    # a reachable rock never frees it
-    model = Model()
+    # fc/sigma_t 5 is not beyond it from the outset, but beyond this model at gamma 0: freed by the analysis
+    s5, _ = calibrate(model, {**lab, "sigma_t": lab["fc"] / 5}, bond_range="auto")
+    assert "bond_range" not in s5.frozen and any("bond range freed" in e for e in s5.events)
+    # a reachable rock (fc/sigma_t 5.1 here: below the threshold, met by this model at gamma 0) never frees it
+    model = Model(k_b=1.4)
     s, r = calibrate(model, model.lab(TRUTH), bond_range="auto")
     assert r.converged and "bond_range" in s.frozen and r.final.micro.get("bond_range", 0.0) == 0.0
 
@@ -225,7 +231,7 @@ def test_to_micro_keeps_the_strength_ratio_and_rounds():
 
 
 def test_a_failed_set_shrinks_the_step_and_never_becomes_the_answer():
-    # the model 'diverges' (the run fails) beyond gamma 0.35, as YADE did at gamma 1.0
+    # the model 'diverges' (the run fails) at the second iteration, as YADE did at gamma 1.0
     model, lab = _sandstone_like()
     cands = start_for(lab)
     solver = make_solver(lab, ("E", "nu", "fc", "triaxial", "sigma_t"), cands[0][1], COEFS, 0.1, bond_range="auto")
@@ -235,7 +241,7 @@ def test_a_failed_set_shrinks_the_step_and_never_becomes_the_answer():
 
     def evaluate(name, micro, *, base, seeds, full):
         p = good(name, micro, base=base, seeds=seeds, full=full)
-        if micro.get("bond_range", 0.0) > 0.35:
+        if name == "iter2":
             p.values, p.failed = {}, "diverged: a disk left the specimen"
             failed.append(name)
         return p

@@ -77,7 +77,7 @@ def levers(start: dict, *, triaxial: bool, kk_free: bool = True, bond_range: boo
     if triaxial:
         out.append(Lever("mu", True, 0.1, 5.0, math.log(2), "triaxial peaks (eq. 26)"))
     if bond_range:
-        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.15, "fc/sigma_t, triaxial (bond range)"))
+        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.1, "fc/sigma_t, triaxial (bond range)"))
     return out
 
 

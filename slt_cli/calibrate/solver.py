@@ -323,14 +323,18 @@ class Solver:
                 break
             base = again
         # Priority order: while a kept target misses at the base, given-up targets do not pull at all;
-        # once every kept target is met they pull with W_GIVEN_UP, in half steps (keep the kept ones met).
+        # once every kept target is met they pull with W_GIVEN_UP, in half steps, unless that loses a kept one.
         kept_met = self.kept_met(base)
         w = self.weights()
         if not kept_met:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
-        dx, _, _ = self._compromise(base.x, self.residuals(base), w, True, SECONDARY_SCALE if secondary else 1.0,
-                                    SECONDARY_AIM if secondary else STEP_AIM)
+        r = self.residuals(base)
+        dx, _, miss = self._compromise(base.x, r, w, True, SECONDARY_SCALE if secondary else 1.0,
+                                       SECONDARY_AIM if secondary else STEP_AIM)
+        if secondary and miss:  # the pull of a given-up target would lose a kept one: kept targets only
+            w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
+            dx, _, _ = self._compromise(base.x, r, w, True, SECONDARY_SCALE, STEP_AIM)
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "
