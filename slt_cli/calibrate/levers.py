@@ -40,6 +40,9 @@ GAMMA_SLOPES = {"sigma_t": 1.45, "fc": 2.23, "E": 1.15, "nu": -1.2, "n_phi": 2.0
 # of spending iterations to find it out
 FC_SIGMA_T_AT_GAMMA0 = 5.5
 AUTO_GAMMA = 0.25
+# the solver moves gamma within 0-0.4: fc/sigma_t saturates from ~0.25 (probe: 7.24, 6.92, 6.90 at 0.25,
+# 0.4, 0.6), so a linear model extrapolated beyond would promise a sigma_t the runs do not give
+GAMMA_LEVER_MAX = 0.4
 
 
 def auto_bond_range(lab: dict) -> float:
@@ -77,7 +80,8 @@ def levers(start: dict, *, triaxial: bool, kk_free: bool = True, bond_range: boo
     if triaxial:
         out.append(Lever("mu", True, 0.1, 5.0, math.log(2), "triaxial peaks (eq. 26)"))
     if bond_range:
-        out.append(Lever("bond_range", False, 0.0, BOND_RANGE_MAX, 0.1, "fc/sigma_t, triaxial (bond range)"))
+        out.append(Lever("bond_range", False, 0.0, min(BOND_RANGE_MAX, GAMMA_LEVER_MAX), 0.1,
+                         "fc/sigma_t, triaxial (bond range)"))
     return out
 
 

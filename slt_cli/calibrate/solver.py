@@ -101,6 +101,7 @@ class Solver:
         self.points: list[Point] = []
         self.radius = 1.0
         self.given_up: dict = {}
+        self.sticky: dict = {}            # given up with every lever free: given up for good (analyse)
         self.events: list[str] = []
 
     # -- bookkeeping -----------------------------------------------------------------------------
@@ -262,6 +263,13 @@ class Solver:
             self.frozen.discard("bond_range")
             self.events.append(freed)
             given = self._give_up(base, r)
+        # A target given up with every lever free stays given up: the reach is a linear model extrapolated
+        # beyond the runs, and winning the target back costs an iteration aimed at it (the sandstone at
+        # smoke: sigma_t "reachable" at gamma 0.27, the step to gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
+        for k, why in self.sticky.items():
+            given.setdefault(k, why)
+        if not self.frozen:
+            self.sticky.update(given)
         dx = self._solve(base.x, r, self.weights(given), False, self._free())
         pred = r + self.J @ dx
         return Analysis(given, {t.name: float(pred[i]) for i, t in enumerate(self.targets)

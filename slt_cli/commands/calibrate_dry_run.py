@@ -89,7 +89,8 @@ def render(d: dict) -> str:
     other = ", ".join(map(str, d["seeds"][1:]))
     then = [f"the best candidate's missing tests ({later['complete_runs']} runs)"] if later["complete_runs"] else []
     then.append(f"up to {later['max_iterations']} iterations of {later['iteration_runs']} runs each "
-                f"({', '.join(later['tests'])}; on every seed once the final set is replicated)")
+                f"({', '.join(later['tests'])}, on the first seed; a set meeting every kept target there is "
+                f"replicated on the other seeds)")
     if later["replicate_runs"]:
         then.append(f"the final set on seed{'s' if len(d['seeds']) > 2 else ''} {other} "
                     f"({later['replicate_runs']} runs)")
