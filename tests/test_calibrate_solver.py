@@ -289,3 +289,29 @@ def test_a_one_seed_set_is_judged_as_its_mean_would_be():
     assert s.residuals(one)[fc] == pytest.approx(math.log(64 / 64 * 57 / 60))
     assert s.residuals(both)[fc] == pytest.approx(math.log(57 / 64))  # a mean is taken as it is
     assert s.kept_met(one) and not s.kept_met(both)
+
+
+def test_the_secant_update_fits_only_the_levers_that_move_a_target():
+    # E scatters between sets that differ in sigma_cn and mu only (seed noise): the update must not learn
+    # "sigma_cn moves E" (a step would then trade E for a strength target); kk's effect on E it may learn
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": [{"confining": 6e6, "peak": 95e6}]}
+    tg = targets(lab, ("E", "nu", "fc", "triaxial"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=True)
+    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
+    col = {lv.name: j for j, lv in enumerate(act)}
+    x = to_x(start, act)
+    vals = {"E": 9e9, "nu": 0.2, "fc": 64e6, "triaxial@6MPa": 90e6}
+    s.add(Point("a", start, x, vals))
+    dx = np.zeros(len(act))
+    dx[col["sigma_cn"]], dx[col["mu"]] = 0.3, 0.2
+    s.add(Point("b", start, x + dx, {**vals, "E": 7.5e9, "nu": 0.17, "fc": 80e6, "triaxial@6MPa": 110e6}))
+    dx = np.zeros(len(act))
+    dx[col["kk"]] = 0.3
+    s.add(Point("c", start, x + dx, {**vals, "E": 8.2e9}))
+    s.update_jacobian(s.point("a"))
+    row = {t.name: i for i, t in enumerate(tg)}
+    for lever in ("sigma_cn", "strength_ratio", "mu"):
+        assert s.J[row["E"], col[lever]] == 0.0 and s.J[row["nu"], col[lever]] == 0.0, lever
+    assert s.J[row["fc"], col["E_c"]] == 0.0 and s.J[row["triaxial@6MPa"], col["E_c"]] == 0.0
+    assert s.J[row["fc"], col["sigma_cn"]] > 0.5 and s.J[row["E"], col["kk"]] < -0.2

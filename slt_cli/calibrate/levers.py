@@ -269,6 +269,22 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
     return J
 
 
+# Which levers move which property at all (the secant updates fit only these entries; the others stay at
+# the seed's 0).  E_c scales every contact stiffness: E, not nu (a ratio of strains) nor the strengths
+# (eqs. 11-13 hold no E_c); sigma_cn, tau_cs/sigma_cn and mu are strengths and friction: not E, not nu.
+# Without this, noisy smoke runs taught the Jacobian couplings such as "E_c lowers the 6 MPa peak" and a
+# step traded E (-20% predicted) for it.
+MOVES = {"sigma_cn": {"sigma_t", "fc", "triaxial", "c"},
+         "strength_ratio": {"sigma_t", "fc", "triaxial", "c"},
+         "E_c": {"E"},
+         "mu": {"fc", "triaxial", "c", "phi"}}
+
+
+def moves(lever: str, kind: str) -> bool:
+    """Whether ``lever`` can move a target of ``kind`` (kk and the bond range move every property)."""
+    return kind in MOVES.get(lever, {kind})
+
+
 # Plausible ranges of the main entries; a secant update from noisy runs is clipped to them.
 J_LIMITS = {("sigma_t", "sigma_cn"): (0.3, 1.5), ("fc", "sigma_cn"): (0.1, 1.5), ("E", "E_c"): (0.5, 1.5),
             ("nu", "kk"): (0.1, 4.0)}

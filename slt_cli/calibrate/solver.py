@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from .levers import Lever, Target, clip_jacobian
+from .levers import Lever, Target, clip_jacobian, moves
 
 W_GIVEN_UP = 0.3     # weight of a given-up target once the kept ones are met: spare levers reduce its error
 REG = 0.02           # Tikhonov weight on each lever move (lever units)
@@ -126,7 +126,8 @@ class Solver:
         their lever and residual differences from ``base``; w_k = 1/(1 + |dx_k|^2), nearer points count
         more).  With one point this is Broyden's rank-one update of the prior; with several it uses every
         run so far, which matters when each one costs minutes.  The prior j0 is the SLT-seeded Jacobian,
-        so a lever the runs never moved keeps its SLT slope.  Clipped to plausible ranges.
+        so a lever the runs never moved keeps its SLT slope.  Only the entries of levers that move the
+        target at all are fitted (``levers.moves``); clipped to plausible ranges.
         """
         J = self.J0.copy()
         others = [q for q in self.points if q is not base and not q.failed]
@@ -136,16 +137,16 @@ class Solver:
             pairs = [(q.x - base.x, self.res(q, t, off) - rb) for q in others
                      if rb is not None and self.res(q, t, off) is not None]
             pairs = [(dx, dr) for dx, dr in pairs if float(dx @ dx) >= MIN_SECANT ** 2]
-            if not pairs:
+            cols = [j for j, lv in enumerate(self.levers) if moves(lv.name, t.kind)]
+            if not pairs or not cols:
                 continue
-            n = len(self.levers)
-            A = PRIOR ** 2 * np.eye(n)
-            b = PRIOR ** 2 * self.J0[i]
+            A = PRIOR ** 2 * np.eye(len(cols))
+            b = PRIOR ** 2 * self.J0[i, cols]
             for dx, dr in pairs:
                 w = 1.0 / (1.0 + float(dx @ dx))
-                A += w * np.outer(dx, dx)
-                b += w * dr * dx
-            J[i] = np.linalg.solve(A, b)
+                A += w * np.outer(dx[cols], dx[cols])
+                b += w * dr * dx[cols]
+            J[i, cols] = np.linalg.solve(A, b)
         self.J = clip_jacobian(J, self.targets, self.levers)
 
     # -- residuals and merit -----------------------------------------------------------------------
