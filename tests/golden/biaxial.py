@@ -99,7 +99,8 @@ def write_result(status, reason, series, specimen, steps, dt, extra=None, arrays
         set_attrs(f, dict(status=status, reason=reason, kind=KIND,
                           spec=json.dumps(SPEC, sort_keys=True, separators=(",", ":")), run_key=RUN_KEY,
                           seed=SEED, yade_version=yade_version(), template_hash=TEMPLATE_HASH,
-                          steps=int(steps), dt=float(dt), wall_time=time.time() - T0))
+                          steps=int(steps), dt=float(dt), wall_time=time.time() - T0,
+                          cpu_time=time.process_time(), cpu_stepping=CPU["stepping"]))
         set_attrs(f, extra or {})
         g = f.create_group("series")
         for n in series.names:
@@ -274,13 +275,18 @@ def grip(ids, velocity):
         state.vel = Vector3(0, velocity, 0)
 
 
-DT = {"min": None, "updates": 0}
+DT = {"min": None, "updates": 0, "samples": 0}
+DT_FULL_EVERY = 20   # samples between full time-step bounds (critical_dt_since adds new contacts between)
 
 
 def refresh_dt():
     """Contacts made during loading stiffen a disk (a small disk may go from 3 to 6 contacts): the
-    critical step shrinks with them, so dt follows it down (never up) at every sample."""
-    dt = critical_dt(DT_SAFETY)
+    critical step shrinks with them, so dt follows it down (never up) at every sample. The bound is
+    updated with the contacts made since the last sample (critical_dt_since) and renewed in full
+    every DT_FULL_EVERY samples (the full bound read every contact: 19 ms for 4 700 contacts)."""
+    DT["samples"] += 1
+    full = DT["samples"] % DT_FULL_EVERY == 0
+    dt = critical_dt(DT_SAFETY) if full else critical_dt_since(DT_SAFETY)
     if dt < O.dt:
         O.dt = dt
         DT["updates"] += 1
@@ -297,8 +303,10 @@ def ke_limit(ids):
 
 
 def positions(ids):
-    """(n, 2) array of disk centres."""
-    return np.array([tuple(O.bodies[i].state.pos)[:2] for i in ids], dtype="f8")
+    """(n, 2) array of disk centres (from body_xy: all bodies' positions read once per step)."""
+    x, y = body_xy()
+    idx = np.asarray(ids, dtype=int)
+    return np.column_stack([x[idx], y[idx]])
 
 
 def bulk_strain(p0, p):
@@ -318,11 +326,16 @@ def control_every(dt):
     return max(1, int(round(0.1 * TRANSIT_TIME / dt)))
 
 
+CPU = {"stepping": 0.0}   # process CPU seconds spent in advance(): the run's bare stepping
+
+
 def advance(n):
     """n steps, synchronously: O.run(n, True) polls and costs ~40 ms per call, O.step() does not."""
     step = O.step
+    t0 = time.process_time()
     for _ in range(n):
         step()
+    CPU["stepping"] += time.process_time() - t0
 
 
 def sample_every(dt):
