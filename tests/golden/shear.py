@@ -351,10 +351,9 @@ def sample_loop(scene, step, measure, box=None, damage_stop=None):
     stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
     while True:
         step()
-        fix_new_contacts()
+        intact, bn, bs = scan_contacts()[1]   # fix_new_contacts and bond_state in one pass
         refresh_dt()
         stress, strain, row = measure()
-        intact, bn, bs = bond_state()
         SERIES.add(time=O.time, steps=O.iter, broken_normal=bn, broken_shear=bs,
                    unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), **row)
         check_divergence(box or scene.box)
@@ -441,11 +440,14 @@ class PressureWall:
     def advance_mean(self, steps, face):
         """Step like advance() and return the mean contact stress (Pa) over those steps on a face of
         that length: a light wall rings on its contacts within a few steps, and one reading per update
-        would sample that ringing (shear box, 0.5 MPa smoke: worst row 5.7% -> 5.6% off)."""
+        would sample that ringing (shear box, 0.5 MPa smoke: worst row 5.7% -> 5.6% off). Its CPU
+        counts as stepping (CPU["stepping"]), the one force read per step with it."""
         step, f, total = O.step, O.forces.f, 0.0
+        t0 = time.process_time()
         for _ in range(steps):
             step()
             total += f(self.id)[self.axis]
+        CPU["stepping"] += time.process_time() - t0
         return self.outward * (total / steps - O.forces.permF(self.id)[self.axis]) / (face * T)
 
     def make_platen(self, velocity):

@@ -351,10 +351,9 @@ def sample_loop(scene, step, measure, box=None, damage_stop=None):
     stop = PeakStop(POST_PEAK, STRAIN_LIMIT, floor=0.05 * STRENGTH_EST)
     while True:
         step()
-        fix_new_contacts()
+        intact, bn, bs = scan_contacts()[1]   # fix_new_contacts and bond_state in one pass
         refresh_dt()
         stress, strain, row = measure()
-        intact, bn, bs = bond_state()
         SERIES.add(time=O.time, steps=O.iter, broken_normal=bn, broken_shear=bs,
                    unbalanced=utils.unbalancedForce(), kinetic=kinetic_energy(), **row)
         check_divergence(box or scene.box)
