@@ -42,8 +42,14 @@ test-slow: setup
 calibrate: setup
 	$(BIN)/slt calibrate examples/sandstone.yaml
 
+# run.py: per-kind costs, plans extrapolated; accuracy.py: accuracy vs time of the five tests (resumable,
+# one run at a time); overhead.py: slt vs bare stepping of each test's fast run; plan_costs.py: the dry
+# run's estimate of A..I,BR at fast
 bench: setup
 	$(BIN)/python benchmarks/run.py --out docs/benchmarks.md
+	$(BIN)/python benchmarks/accuracy.py --dir slt-out/bench --markdown docs/benchmarks.md
+	$(BIN)/python benchmarks/overhead.py --bench-dir slt-out/bench --markdown docs/benchmarks.md
+	$(BIN)/python benchmarks/plan_costs.py --markdown docs/benchmarks.md
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

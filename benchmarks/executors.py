@@ -29,7 +29,10 @@ from concurrent.futures import Executor, Future
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-BEGIN, END = "<!-- executors:begin -->", "<!-- executors:end -->"
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from benchmarks import sections  # noqa: E402
 
 
 def timed(fn, args, kwargs):
@@ -97,10 +100,10 @@ def measure(kind: str, items, out: Path, workers: int, **kw) -> dict:
             "loadavg": os.getloadavg()}
 
 
-def markdown(conditions: dict, rows: list[dict]) -> str:
+def markdown(conditions: dict, rows: list[dict]) -> list[str]:
     head = ["executor", "workload", "runs (statuses)", "cluster start s", "plan wall s", "Σ task s",
             "busy fraction", "idle per task s", "overhead", "gap mean / max s", "vs local wall"]
-    lines = [BEGIN, "## Dask against the local pool (measured)", "",
+    lines = ["## Dask against the local pool (measured)", "",
              "`benchmarks/executors.py`: the same plan through `engine.executor.execute` on each executor, "
              "fresh folders, every task timed on its worker around `run_one`. Plan wall runs from the first "
              "submit to the last result (the LocalCluster's start-up is its own column). Busy fraction = "
@@ -118,29 +121,7 @@ def markdown(conditions: dict, rows: list[dict]) -> str:
         lines.append(f"| {r['executor']} | {r['workload']} | {r['runs']} ({st}) | {r['start_s']:.1f} | "
                      f"{r['plan_wall_s']:.1f} | {r['busy_s']:.1f} | {r['busy_fraction']:.3f} | "
                      f"{r['idle_per_task_s']:.3f} | {r['overhead']:.1%} | {r['gap_mean_s']:.3f} / {r['gap_max_s']:.3f} | {ratio} |")
-    return "\n".join(lines + ["", END]) + "\n"
-
-
-def _section(text: str) -> str | None:
-    if BEGIN in text and END in text:
-        return text[text.index(BEGIN):text.index(END) + len(END)] + "\n"
-    return None
-
-
-def _with(text: str, section: str) -> str:
-    if _section(text) is not None:
-        return text[:text.index(BEGIN)] + section + text[text.index(END) + len(END) + 1:]
-    return text.rstrip("\n") + "\n\n" + section
-
-
-def splice(doc: Path, section: str) -> None:
-    doc.write_text(_with(doc.read_text() if doc.exists() else "", section))
-
-
-def kept_section(doc: Path, new_text: str) -> str:
-    """new_text (benchmarks/run.py's document) with this script's section from doc, if it has one."""
-    old = _section(doc.read_text()) if doc.exists() else None
-    return new_text if old is None else _with(new_text, old)
+    return lines
 
 
 def _fake(sleep: float, root: Path):
@@ -169,7 +150,7 @@ def main(argv=None) -> int:
     if args.from_json:
         lines = [json.loads(x) for x in Path(args.from_json).read_text().splitlines() if x.strip()]
         conditions = {**lines[0]["conditions"], **{f"note {i + 1}": n for i, n in enumerate(args.note)}}
-        splice(Path(args.md), markdown(conditions, [x["row"] for x in lines]))
+        sections.splice(Path(args.md), "executors", markdown(conditions, [x["row"] for x in lines]))
         return 0
     root = Path(args.dir or tempfile.mkdtemp(prefix="slt-executors-")).resolve()
     kw = _fake(args.fake_sleep, root) if args.fake_sleep is not None else {}

@@ -11,7 +11,7 @@ from slt_cli.engine import costs
 
 KINDS = ("tension", "brazilian", "ucs", "ucs-elastic", "shear", "biaxial")
 # loading of the kinds that need one (plan G's middle normal stress; a low confinement)
-LOADING = {"shear": {"normal_stress": 2e6}, "biaxial": {"confining": 2e6}}
+LOADING = costs.REFERENCE_LOADING
 
 
 def kind_spec(label: str, profile: str, seed: int = 1, rate_factor: float = 1.0) -> dict:
@@ -25,19 +25,8 @@ def kind_spec(label: str, profile: str, seed: int = 1, rate_factor: float = 1.0)
     return scenes.test_spec(kind, loading=loading, profile=profile, seed=seed, numerics=numerics)
 
 
-
-def loaded_length(spec: dict) -> float:
-    from slt_cli.engine import scenes
-    from slt_cli.engine.kinds import KINDS as TESTS
-
-    width, height = scenes.specimen_size(spec)
-    return width if TESTS[spec["kind"]].loads_width else height
-
-
 def units_of(spec: dict) -> float:
-    from slt_cli.engine import scenes
-
-    return costs.work_units(scenes.estimated_disks(spec), loaded_length(spec), spec["micro"]["rmin"])
+    return costs.run_units(spec)
 
 
 def cost_of(rec: dict) -> tuple[float | None, str]:

@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import executors, report  # noqa: E402
+from benchmarks import report, sections  # noqa: E402
 from benchmarks.extrapolation import KINDS, extrapolate_plans, kind_spec, model_check  # noqa: E402
 from benchmarks.machine import current_template_hashes, machine_info  # noqa: E402
 from slt_cli.files import write_atomic  # noqa: E402
@@ -308,7 +308,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     if not out.is_absolute():
         out = ROOT / out
-    out.write_text(executors.kept_section(out, text))  # benchmarks/executors.py's section stays
+    out.write_text(sections.kept_sections(out, text))  # the sections of executors, overhead, accuracy stay
     print(f"wrote {out}")
     for p in data["extrapolation"]["plans"]:
         print(f"  plan {p['plan']:2s} {p['runs']:4d} runs {p['packings']:3d} packings: "

@@ -1,0 +1,79 @@
+"""The dry run's estimate of plans A..I + BR at the fast profile on 2 workers (issue 11, item 3).
+
+    .venv/bin/python benchmarks/plan_costs.py [--markdown docs/benchmarks.md] [--workers 2]
+
+What `slt run-plan A..I,BR --profile fast --dry-run --json` reports as estimate_s for an empty output
+folder, per plan and for all of them (plans share runs), with the per-run costs it used: the reference
+runs measured by `make bench` (slt_cli/engine/costs.py, REFERENCE_COST) scaled to each run by N·L/Rmin.
+No simulation is run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+TARGET_S = 8 * 3600.0
+
+
+def estimates(workers: int, profile: str = "fast") -> dict:
+    """plan -> the dry run's estimate dict (estimate_s, cost_basis, ...) for an empty folder; 'all'."""
+    from slt_cli.commands import run_plan as rp
+    from slt_cli.plans import definitions
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="slt-plan-costs-") as empty:
+        for name in (*definitions.PLAN_NAMES, "all"):
+            spec = "A..I,BR" if name == "all" else name
+            rows = rp.plan_table(rp.expand_spec(spec, profile=profile, seed=1), Path(empty))
+            est = rp.estimate(rows, Path(empty), workers)
+            out[name] = {**est, "runs": len(rp.distinct(rows))}
+    return out
+
+
+def markdown(est: dict, workers: int) -> list[str]:
+    from slt_cli.engine import costs
+    from slt_cli.units import fmt_duration
+
+    total = est["all"]["estimate_s"]
+    refs = ", ".join(f"{k} {v['fast']:.1f} s" for k, v in sorted(costs.REFERENCE_COST.items()) if "fast" in v)
+    out = ["## 9. Plans A–I + BR at the fast profile: the dry run's estimate (extrapolated from measured runs)", "",
+           f"`slt run-plan A..I,BR --profile fast --dry-run --json` on an empty folder (`benchmarks/plan_costs.py`): "
+           f"each run costs its kind's reference run at the fast profile (`REFERENCE_COST` in "
+           f"slt_cli/engine/costs.py, CPU seconds measured one run at a time by `benchmarks/accuracy.py`: "
+           f"{refs or 'none yet'}) scaled by its N·L/Rmin; packings are guessed or scaled per disk; "
+           f"packings first, then tests, on {workers} workers.", "",
+           "| plan | distinct runs | estimate on 2 workers | per run (mean) |", "| --- | --- | --- | --- |"]
+    for name, e in est.items():
+        basis = "; ".join(f"{k} {v['seconds']:.0f} s ({v['from']})" for k, v in sorted(e["cost_basis"].items())
+                          if not k.startswith("packing"))
+        label = "**A..I,BR**" if name == "all" else name
+        out.append(f"| {label} | {e['runs']} | {fmt_duration(e['estimate_s'])} ({e['estimate_s']:.0f} s) | {basis} |")
+    verdict = "met" if total <= TARGET_S else "not met"
+    out += ["", f"All plans (runs shared between plans counted once): estimate_s = {total:.0f} s = "
+            f"{total / 3600:.1f} h on {workers} workers; target ≤ 8 h: **{verdict}**."]
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--markdown", type=Path, default=None, help="put the section into this file")
+    args = ap.parse_args(argv)
+    est = estimates(args.workers)
+    lines = markdown(est, args.workers)
+    print("\n".join(lines))
+    if args.markdown:
+        from benchmarks.sections import splice
+        splice(args.markdown, "plan_costs", lines)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
