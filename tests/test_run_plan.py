@@ -232,3 +232,23 @@ def test_estimate_spreads_runs_over_workers():
     assert costs.estimate_seconds([10, 10, 10, 10], 2) == 20
     assert costs.estimate_seconds([30, 10, 10, 10], 2) == 30  # the long one alone on a worker
     assert costs.estimate_seconds([5, 5], 1) == 10
+
+
+def test_run_cost_scales_measured_costs_by_work_units(monkeypatch):
+    """A run of half the Rmin has ~4x the disks and 2x the steps: 8x the reference's cost."""
+    from slt_cli.engine import scenes
+    monkeypatch.setitem(costs.REFERENCE_COST, "ucs", {"fast": 40.0})
+    ref = scenes.test_spec("ucs", profile="fast")
+    fine = scenes.test_spec("ucs", profile="fast", micro={"rmin": 1e-4})
+    ratio = costs.run_units(fine) / costs.run_units(ref)
+    assert 6 < ratio < 10
+    model = costs.CostModel()
+    assert model.run_cost(ref) == (pytest.approx(40.0), costs.REFERENCE)
+    assert model.run_cost(fine) == (pytest.approx(40.0 * ratio), costs.REFERENCE)
+    # runs measured in the folder win, per work unit
+    per_unit = 2.0 / costs.run_units(ref)
+    folder = costs.CostModel({(f"ucs/{costs.PER_UNIT}", "fast"): [per_unit], ("ucs", "fast"): [2.0]})
+    seconds, how = folder.run_cost(fine)
+    assert seconds == pytest.approx(2.0 * ratio) and how.startswith("measured (1 run)")
+    # no reference, nothing measured: the guessed table, as before
+    assert costs.CostModel().run_cost(scenes.test_spec("shear", profile="paper"))[1] == costs.GUESSED

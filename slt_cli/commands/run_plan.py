@@ -64,14 +64,18 @@ def distinct(rows: list[dict]) -> list[dict]:
     return list({r["key"]: r for r in rows}.values())
 
 
-def estimate(rows: list[dict], out_dir: Path, workers: int) -> dict:
-    model = costs.CostModel.from_out_dir(out_dir)
-    run_costs, basis = [], {}
+def estimate(rows: list[dict], out_dir: Path, workers: int, kinds=KINDS) -> dict:
+    """Wall time of the runs not done yet on `workers` workers; cost_basis: per kind/profile the mean
+    seconds of a run and where they come from (costs.CostModel.run_cost: scaled per run)."""
+    model = costs.CostModel.from_out_dir(out_dir, None if kinds is KINDS else kinds)
+    run_costs, per_kind = [], {}
     for r in distinct(rows):
         if not r["done"]:
-            c, how = model.cost(r["kind"], r["profile"])
+            c, how = model.run_cost(r["planned"].spec)
             run_costs.append(c)
-            basis[f"{r['kind']}/{r['profile']}"] = {"seconds": c, "from": how}
+            per_kind.setdefault(f"{r['kind']}/{r['profile']}", ([], how))[0].append(c)
+    basis = {k: {"seconds": sum(cs) / len(cs), "from": how + (" (mean)" if len(set(cs)) > 1 else "")}
+             for k, (cs, how) in per_kind.items()}
     packs = {r["packing_key"]: r for r in rows if r["packing_key"] and not r["packing_done"]}
     pack_costs, per_profile = [], {}
     for r in packs.values():
@@ -136,7 +140,7 @@ def run_plan(ctx, spec, profile, workers, executor, dry_run, timeout, retries, s
     rows = plan_table(items, out_dir, template_root, kinds)
 
     if dry_run:
-        est = estimate(rows, out_dir, workers)
+        est = estimate(rows, out_dir, workers, kinds)
         if as_json:
             click.echo(json.dumps({"spec": spec, "profile": profile, "out": str(out_dir),
                                    "workers": workers, "total": len(distinct(rows)), "entries": len(rows),

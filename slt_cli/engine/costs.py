@@ -42,6 +42,14 @@ DEFAULT_COST = {
 FALLBACK_COST = 60.0  # an unknown kind or profile
 GUESSED, MEASURED = "guessed", "measured"
 PER_DISK = "per disk"  # measured_costs' class of packing costs: seconds per disk
+PER_UNIT = "per unit"  # measured_costs' second key of a test kind's seconds per work unit (N L / Rmin)
+# CPU seconds of table 3's run of each kind (benchmarks/accuracy.py's loading: shear at 2 MPa normal
+# stress, biaxial at 2 MPa confinement; seed 1, default numerics), measured by `make bench` one run at
+# a time (docs/benchmarks.md, section 7): REFERENCE_COST[kind][profile]. A run of another geometry is
+# this scaled by its work units over the reference's (the module docstring).
+REFERENCE_COST: dict[str, dict[str, float]] = {}
+REFERENCE_LOADING = {"shear": {"normal_stress": 2e6}, "biaxial": {"confining": 2e6}}
+REFERENCE = "measured reference run (make bench), scaled by N·L/Rmin"
 
 
 def default_cost(kind: str, profile: str | None) -> float:
@@ -64,9 +72,29 @@ def packing_disks(pspec: dict) -> int | None:
         return None
 
 
-def measured_costs(out_dir) -> dict[tuple[str, str | None], list[float]]:
-    """(kind, profile) -> wall times of the finished runs in out_dir; ("packing", PER_DISK) ->
-    seconds per disk of its finished packings."""
+def run_units(spec: dict, kinds=None) -> float | None:
+    """N * L / Rmin of a test spec (work_units), None if the registry cannot size it."""
+    from . import scenes
+    from .kinds import KINDS
+
+    kinds = kinds or KINDS
+    try:
+        width, height = scenes.specimen_size(spec, kinds)
+        length = width if kinds[spec["kind"]].loads_width else height
+        return work_units(scenes.estimated_disks(spec, kinds), length, spec["micro"]["rmin"])
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return None
+
+
+def run_seconds(st: dict) -> float:
+    """A finished run's cost: its CPU time where the result records it (a shared machine does not
+    inflate it), else its wall time."""
+    return st.get("cpu_time") or st["wall_time"]
+
+
+def measured_costs(out_dir, kinds=None) -> dict[tuple[str, str | None], list[float]]:
+    """(kind, profile) -> seconds of the finished runs in out_dir (run_seconds); (kind + "/" + PER_UNIT,
+    profile) -> their seconds per work unit; ("packing", PER_DISK) -> seconds per disk of its packings."""
     from .runner import PACKING, RESULT, read_status
 
     out: dict[tuple[str, str | None], list[float]] = {}
@@ -86,26 +114,47 @@ def measured_costs(out_dir) -> dict[tuple[str, str | None], list[float]]:
                 if disks:
                     out.setdefault(("packing", PER_DISK), []).append(st["wall_time"] / disks)
                 continue
-            out.setdefault((st["kind"] or kind, label), []).append(st["wall_time"])
+            kind = st["kind"] or kind
+            out.setdefault((kind, label), []).append(run_seconds(st))
+            units = run_units(spec, kinds) if st["status"] == "ok" else None
+            if units:
+                out.setdefault((f"{kind}/{PER_UNIT}", label), []).append(run_seconds(st) / units)
     return out
 
 
 class CostModel:
-    """Median measured cost per (kind, profile), falling back to the default table."""
+    """Median measured cost per (kind, profile), falling back to the measured reference runs scaled
+    by work units (REFERENCE_COST), then to the guessed table."""
 
-    def __init__(self, measured: dict | None = None):
+    def __init__(self, measured: dict | None = None, kinds=None):
         self.counts = {k: len(v) for k, v in (measured or {}).items() if v}
         self.measured = {k: statistics.median(v) for k, v in (measured or {}).items() if v}
+        self.kinds = kinds
 
     @classmethod
-    def from_out_dir(cls, out_dir) -> "CostModel":
-        return cls(measured_costs(out_dir))
+    def from_out_dir(cls, out_dir, kinds=None) -> "CostModel":
+        return cls(measured_costs(out_dir, kinds), kinds)
 
     def cost(self, kind: str, profile: str | None) -> tuple[float, str]:
         """(seconds, "measured" | "guessed") of one test run."""
         if (kind, profile) in self.measured:
             return self.measured[(kind, profile)], MEASURED
         return default_cost(kind, profile), GUESSED
+
+    def run_cost(self, spec: dict) -> tuple[float, str]:
+        """(seconds, how) of one test run of this spec: the folder's finished runs of its kind and
+        profile per work unit, else the measured reference run, both scaled to the spec's N L / Rmin;
+        else cost()."""
+        kind, profile = spec.get("kind", ""), spec.get("profile")
+        units = run_units(spec, self.kinds)
+        per_unit = self.measured.get((f"{kind}/{PER_UNIT}", profile))
+        if units and per_unit:
+            n = self.counts[(f"{kind}/{PER_UNIT}", profile)]
+            return per_unit * units, f"{MEASURED} ({n} run{'s' if n > 1 else ''}), scaled by N·L/Rmin"
+        ref = reference_cost(kind, profile) if self.kinds is None else None  # real kinds only
+        if units and ref:
+            return ref[0] * units / ref[1], REFERENCE
+        return self.cost(kind, profile)
 
     def packing_cost(self, pspec: dict, profile: str | None) -> tuple[float, str]:
         """(seconds, how) of one packing: measured packings scaled per disk, else the profile's guess."""
@@ -115,6 +164,17 @@ class CostModel:
             n = self.counts[("packing", PER_DISK)]
             return rate * disks, f"scaled per disk from {n} measured packing{'s' if n > 1 else ''}"
         return default_cost("packing", profile), GUESSED
+
+
+def reference_cost(kind: str, profile: str | None) -> tuple[float, float] | None:
+    """(CPU seconds, work units) of the measured reference run of kind at profile (REFERENCE_COST)."""
+    seconds = REFERENCE_COST.get(kind, {}).get(profile or "")
+    if not seconds:
+        return None
+    from . import scenes
+
+    units = run_units(scenes.test_spec(kind, profile=profile, loading=dict(REFERENCE_LOADING.get(kind, {}))))
+    return (seconds, units) if units else None
 
 
 def estimate_seconds(costs: list[float], workers: int) -> float:

@@ -94,10 +94,11 @@ def read_status(path) -> dict:
                 status, reason = "failed", f"result file has unknown status {status!r}"
             return {"status": status, "reason": reason,
                     "wall_time": float(attrs.get("wall_time", 0.0)),
+                    "cpu_time": float(attrs.get("cpu_time", 0.0)),
                     "kind": text(attrs.get("kind", "")), "spec": text(attrs.get("spec", "{}"))}
     except OSError as err:
         return {"status": "failed", "reason": f"unreadable result file {path}: {err}",
-                "wall_time": 0.0, "kind": "", "spec": "{}"}
+                "wall_time": 0.0, "cpu_time": 0.0, "kind": "", "spec": "{}"}
 
 
 # -- stopping --------------------------------------------------------------------------------
