@@ -4,7 +4,8 @@ Default mode: the analytic sets (lookup tables, eqs. 11-19) are simulated, then 
 lever until every lab property (target) is within the tolerance on the mean over the seeds, or what cannot
 be met is given up in priority order; report.md, report.json and figures go to ``--report`` (default
 ``OUT/calibrate/<name>/<profile>/``).
-``--analytic``: tables and equations only, no simulation.
+``--analytic``: tables and equations only, no simulation.  ``--dry-run``: the runs it would start and
+their cost, nothing run (``calibrate_dry_run.py``).  At a terminal a progress bar counts the runs.
 """
 
 from __future__ import annotations
