@@ -12,6 +12,7 @@ else the profile's guess ("guessed"); the text says which for each kind.
 from __future__ import annotations
 
 from ..engine import costs
+from ..engine.kinds import KINDS
 from ..units import fmt_duration
 from . import run_plan as rp
 
@@ -32,21 +33,24 @@ def plan(inp, start, settings) -> dict:
                 for name, micro in sets for seed in on for label, kind, conf in tests]
 
     rows = rp.plan_table(items(cands, tests0, (first,)), s.out, s.template_root, s.kinds)
-    model = costs.CostModel.from_out_dir(s.out)
-    cand = rp.estimate(rows, s.out, s.workers)
+    model = costs.CostModel.from_out_dir(s.out, None if s.kinds is KINDS else s.kinds)
+    cand = rp.estimate(rows, s.out, s.workers, s.kinds)
     basis = dict(cand["cost_basis"])
+    # the later runs, as the first candidate's: one set's full tests on every seed (costs per run, scaled
+    # by its size as run-plan's dry run does; their packings beyond the candidates')
+    later = rp.plan_table(items(cands[:1], full, seeds), s.out, s.template_root, s.kinds)
 
-    def run_cost(kind):
-        c, how = model.cost(kind, s.profile)
-        basis.setdefault(f"{kind}/{s.profile}", {"seconds": c, "from": how})
+    def run_cost(row):
+        c, how = model.run_cost(row["planned"].spec)
+        basis.setdefault(f"{row['kind']}/{s.profile}", {"seconds": c, "from": how})
         return c
 
-    per_set = [run_cost(kind) for _, kind, _ in full]
-    extra = [run_cost(kind) for label, kind, _ in full if label not in {t[0] for t in tests0}]
-    # packings the later stages need beyond the candidates' (other seeds, the biaxial specimen)
-    later_rows = rp.plan_table(items(cands[:1], full, seeds), s.out, s.template_root, s.kinds)
+    on_first = [r for r in later if r["planned"].spec["seed"] == first]
+    per_set = [run_cost(r) for r in on_first]
+    labels0 = {f"{name}/{label} seed {first}" for name, _ in cands[:1] for label, _, _ in tests0}
+    extra = [run_cost(r) for r in on_first if r["plan"] not in labels0]
     known = {r["packing_key"] for r in rows}
-    packs = {r["packing_key"]: r for r in later_rows
+    packs = {r["packing_key"]: r for r in later
              if r["packing_key"] and r["packing_key"] not in known and not r["packing_done"]}
     pack_costs = [model.packing_cost(r["packing_spec"], s.profile)[0] for r in packs.values()]
 
