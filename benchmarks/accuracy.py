@@ -40,13 +40,14 @@ LABEL = {"tension": "σt", "brazilian": "σt (Brazilian)", "ucs": "fc", "shear":
          "biaxial": "σ1−σ3 peak at σ3 2 MPa"}
 DEFAULT_DT = 0.7
 # phase -> (profile, seed, rate_factor, dt_safety) jobs, each for every test; in the order in which a
-# partial matrix is most useful: the default and its rate -> 0 reference first (the quasi-static bias),
-# then the seed scatter, then the cheaper rate and the time-step safety
+# partial matrix is most useful (the default order A,B,D,C,E,F): the default and its rate -> 0 reference
+# first (the quasi-static bias), the smoke matrix, the cheaper rate, the fast seeds, then the
+# time-step safety
 PHASES = {
     "A": [("fast", 1, 1.0, DEFAULT_DT), ("fast", 1, 0.5, DEFAULT_DT)],
     "B": [("smoke", s, r, DEFAULT_DT) for s in (1, 2, 3) for r in (1.0, 0.5)],
     "C": [("fast", s, 1.0, DEFAULT_DT) for s in (2, 3)],
-    "D": [("fast", 1, 2.0, DEFAULT_DT), ("smoke", 1, 2.0, DEFAULT_DT)],
+    "D": [("fast", 1, 2.0, DEFAULT_DT)] + [("smoke", s, 2.0, DEFAULT_DT) for s in (1, 2, 3)],
     "E": [("smoke", 1, 1.0, dt) for dt in (0.5, 1.0)] + [("fast", 1, 1.0, 1.0)],
     "F": [("fast", 1, 1.0, 0.5)],
     "P": [("paper", 1, 1.0, DEFAULT_DT)],
@@ -196,6 +197,34 @@ def markdown(data: dict) -> list[str]:
                 cells.append(f"{_pct(r['error'])}, {cr:.2f}" if r and r["error"] is not None and cr else "n/a")
             out.append(f"| {test} | {profile} | {_mpa(t['refs'][profile][0])} | {_pct(bias(t, profile))} | "
                        f"{cells[0]} | {cells[1]} | {seeds} |")
+    return out + recommendations(tab)
+
+
+# use -> (profile, rate factor, why): the settings compared in the recommendation table
+USES = (("calibration loop", "smoke", 1.0, "many runs per calibration: seconds each"),
+        ("table campaign", "fast", 1.0, "~1 400 runs: the default numerics"),
+        ("table campaign, cheaper", "fast", 2.0, "rate ×2: half the loading steps"),
+        ("final check", "fast", 0.5, "one run per property: rate ×½"))
+
+
+def recommendations(tab: dict) -> list[str]:
+    """Per test and use: the setting's error against the fast rate -> 0 reference (seed 1), its seed
+    scatter where measured, and its CPU cost."""
+    out = ["", "Settings per use, against the **fast profile's rate → 0 value** (seed 1): error = the setting's "
+           "seed-1 value / that reference − 1 (so smoke rows include the specimen-size effect), ± the seed sd "
+           "of that profile at the default rate where 1–3 seeds were measured; CPU s of the seed-1 run.", "",
+           "| test | use | setting | error vs fast rate → 0 | seed sd | CPU s |", "| --- | --- | --- | --- | --- | --- |"]
+    for test in TESTS:
+        t = tab[test]
+        ref = t["refs"]["fast"][0]
+        for use, profile, rate, why in USES:
+            r = pick(t["rows"], profile, 1, rate)
+            if not r or not ref:
+                continue
+            mean, sd, n = seed_scatter(t["rows"], profile)
+            spread = f"±{100 * sd / mean:.1f}% (n = {n})" if sd else "n/a"
+            out.append(f"| {test} | {use} | {profile}, rate ×{rate:g} ({why}) | {_pct(r['value'] / ref - 1)} | "
+                       f"{spread} | {_num(r['cpu_s'])} |")
     return out
 
 
@@ -214,7 +243,7 @@ def _num(v) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", type=Path, default=ROOT / "slt-out" / "bench")
-    ap.add_argument("--phases", default="A,B,C,D,E,F")
+    ap.add_argument("--phases", default="A,B,D,C,E,F", help="in this order (the cheap and most telling first)")
     ap.add_argument("--tests", default=",".join(TESTS))
     ap.add_argument("--timeout", type=float, default=7200.0)
     ap.add_argument("--report-only", action="store_true", help="only the figure and the section")

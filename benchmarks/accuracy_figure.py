@@ -33,6 +33,9 @@ def _panel(ax, test: str, t: dict, label: str, default_dt: float) -> None:
                         yerr=100 * statistics.stdev(v) / ref, fmt="_", color="k", capsize=5, lw=1.5, zorder=4)
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xscale("log")
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
     refs = ", ".join(f"{p} {t['refs'][p][0] / 1e6:.2f} MPa" for p in ("smoke", "fast") if t["refs"][p][0])
     ax.set_title(f"{test}: {label}\nrate → 0 reference: {refs or 'not measured'}", fontsize=11)
     ax.set_xlabel("CPU time per run (s, log scale)", fontsize=11)
@@ -70,8 +73,8 @@ def figure(tab: dict, path: Path, labels: dict | None = None, default_dt: float 
     for ax, test in zip(axes.flat, tab):
         _panel(ax, test, tab[test], labels.get(test, ""), default_dt)
     _legend(axes.flat[-1], default_dt)
-    fig.suptitle("Accuracy against CPU time: table 3's model, smoke / fast / paper profiles, seed 1 unless "
-                 "marked (benchmarks/accuracy.py)", fontsize=13)
+    fig.suptitle("Accuracy against CPU time per run: table 3's model at the smoke and fast profiles, seeds 1–3 "
+                 "at the default rate (benchmarks/accuracy.py)", fontsize=13)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)

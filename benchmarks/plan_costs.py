@@ -37,6 +37,49 @@ def estimates(workers: int, profile: str = "fast") -> dict:
     return out
 
 
+def what_if(ratios: dict, workers: int, profile: str = "fast") -> float:
+    """estimate_s of A..I,BR at profile if every run of kind k cost ratios[k] times what the dry run
+    charges it (a measured lever: e.g. rate x2's CPU over rate x1's), packings unchanged."""
+    from slt_cli.commands import run_plan as rp
+    from slt_cli.engine import costs
+
+    with tempfile.TemporaryDirectory(prefix="slt-plan-costs-") as empty:
+        rows = rp.distinct(rp.plan_table(rp.expand_spec("A..I,BR", profile=profile, seed=1), Path(empty)))
+        model = costs.CostModel.from_out_dir(Path(empty))
+        runs = [model.run_cost(r["planned"].spec)[0] * ratios.get(r["kind"], 1.0) for r in rows]
+        packs = {r["packing_key"]: model.packing_cost(r["packing_spec"], profile)[0] for r in rows if r["packing_key"]}
+    return costs.plan_seconds(runs, list(packs.values()), workers)
+
+
+def levers(data: dict, workers: int) -> list[str]:
+    """The rate lever measured per test (accuracy.py's fast seed-1 rows): what rate x2 costs and adds
+    in error against rate -> 0, and the estimate with it on the tests where it would apply."""
+    from benchmarks import accuracy
+
+    tab = accuracy.table(data)
+    out = ["", "A cheaper rate, measured (fast, seed 1): rate ×2's CPU over rate ×1's, its error against rate → 0 "
+           "beside the default's, and the fast seed scatter it has to be read against; then the estimate if every "
+           "run of those tests ran at rate ×2 (extrapolated with that CPU ratio).", "",
+           "| test | CPU ×2 / ×1 | error ×1 | error ×2 | fast seed sd |", "| --- | --- | --- | --- | --- |"]
+    ratios = {}
+    for test in accuracy.TESTS:
+        t = tab[test]
+        r1, r2 = accuracy.pick(t["rows"], "fast", 1, 1.0), accuracy.pick(t["rows"], "fast", 1, 2.0)
+        cr = accuracy.cost_ratio(t["rows"], "fast", 2.0)
+        if cr:
+            ratios[test] = cr
+        mean, sd, n = accuracy.seed_scatter(t["rows"], "fast")
+        out.append(f"| {test} | {cr:.2f} | " if cr else f"| {test} | n/a | ")
+        out[-1] += (f"{accuracy._pct(r1['error']) if r1 else 'n/a'} | {accuracy._pct(r2['error']) if r2 else 'n/a'} | "
+                    f"{f'{100 * sd / mean:.1f}% (n = {n})' if sd else 'n/a'} |")
+    if ratios:
+        for kinds in (("tension", "brazilian"), tuple(ratios)):
+            sel = {k: v for k, v in ratios.items() if k in kinds}
+            out.append(f"- rate ×2 on {', '.join(sel)}: estimate {what_if(sel, workers) / 3600:.1f} h on {workers} "
+                       "workers (extrapolated)")
+    return out
+
+
 def markdown(est: dict, workers: int) -> list[str]:
     from slt_cli.engine import costs
     from slt_cli.units import fmt_duration
@@ -47,7 +90,8 @@ def markdown(est: dict, workers: int) -> list[str]:
            f"`slt run-plan A..I,BR --profile fast --dry-run --json` on an empty folder (`benchmarks/plan_costs.py`): "
            f"each run costs its kind's reference run at the fast profile (`REFERENCE_COST` in "
            f"slt_cli/engine/costs.py, CPU seconds measured one run at a time by `benchmarks/accuracy.py`: "
-           f"{refs or 'none yet'}) scaled by its N·L/Rmin; packings are guessed or scaled per disk; "
+           f"{refs or 'none yet'}) scaled by its N·L/Rmin; packings scale per disk from the measured reference packing "
+           f"(`REFERENCE_PACKING`); "
            f"packings first, then tests, on {workers} workers.", "",
            "| plan | distinct runs | estimate on 2 workers | per run (mean) |", "| --- | --- | --- | --- |"]
     for name, e in est.items():
@@ -64,10 +108,15 @@ def markdown(est: dict, workers: int) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dir", type=Path, default=ROOT / "slt-out" / "bench", help="make bench's folder (the rate lever)")
     ap.add_argument("--markdown", type=Path, default=None, help="put the section into this file")
     args = ap.parse_args(argv)
     est = estimates(args.workers)
     lines = markdown(est, args.workers)
+    bench = args.dir / "measurements.json"
+    if bench.exists():
+        import json
+        lines += levers(json.loads(bench.read_text()), args.workers)
     print("\n".join(lines))
     if args.markdown:
         from benchmarks.sections import splice

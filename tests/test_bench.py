@@ -147,3 +147,32 @@ def test_two_bench_processes_sharing_a_folder_keep_each_others_results(tmp_path)
     assert data["kinds"]["paper"]["ucs"]["run"] == "p"
     assert {r["run"] for r in data["accuracy"]} == {"new", "p"}
     assert "new" in data["runs"]
+
+
+def test_marked_sections_survive_a_rewrite_and_are_replaced_in_place(tmp_path):
+    from benchmarks import sections
+    doc = tmp_path / "b.md"
+    doc.write_text("# title\n\n## 1. run.py's\n\nold\n")
+    sections.splice(doc, "overhead", ["## 8. overhead", "", "ratio 1.2"])
+    sections.splice(doc, "accuracy", ["## 7. accuracy", "", "v1"])
+    sections.splice(doc, "overhead", ["## 8. overhead", "", "ratio 1.08"])
+    text = doc.read_text()
+    assert text.count("overhead:begin") == 1 and "ratio 1.08" in text and "ratio 1.2" not in text
+    new = sections.kept_sections(doc, "# title\n\n## 1. run.py's\n\nnew\n")
+    assert "new" in new and "old" not in new and "ratio 1.08" in new and "v1" in new
+    assert new.index("accuracy:begin") > new.index("overhead:begin")  # kept in their order
+
+
+def test_accuracy_reference_is_the_two_rate_extrapolation_and_errors_use_it():
+    from benchmarks import accuracy
+    runs = {"a": (40e6, 1.0), "b": (38e6, 0.5), "c": (43e6, 2.0), "d": (41e6, 1.0)}
+    data = {"runs": {k: {"status": "ok", "macro": {"fc": v}, "cpu_s": 10.0 / r} for k, (v, r) in runs.items()},
+            "accuracy_all": [{"test": "ucs", "profile": "fast", "seed": 2 if k == "d" else 1, "rate_factor": r,
+                              "dt_safety": 0.7, "run": k} for k, (v, r) in runs.items()]}
+    t = accuracy.table(data)["ucs"]
+    assert t["refs"]["fast"][0] == pytest.approx(36e6)          # 2 * 38 - 40
+    assert accuracy.bias(t, "fast") == pytest.approx(40 / 36 - 1)
+    mean, sd, n = accuracy.seed_scatter(t["rows"], "fast")
+    assert (mean, n) == (pytest.approx(40.5e6), 2) and sd == pytest.approx(0.7071e6, rel=1e-3)
+    assert accuracy.cost_ratio(t["rows"], "fast", 2.0) == pytest.approx(0.5)
+    assert "+11.1%" in "\n".join(accuracy.markdown(data))

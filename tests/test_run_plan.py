@@ -209,7 +209,12 @@ def test_packing_costs_scale_per_disk_and_never_claim_another_size_measured():
     model = costs.CostModel({("packing", costs.PER_DISK): [1.4 / n_small]})
     seconds, how = model.packing_cost(big, "fast")
     assert seconds == pytest.approx(1.4 * n_big / n_small) and how == "scaled per disk from 1 measured packing"
-    assert costs.CostModel().packing_cost(big, "fast") == (costs.DEFAULT_COST["packing"]["fast"], "guessed")
+    # nothing measured in the folder: the measured reference packing, scaled per disk (real kinds only)
+    seconds, how = costs.CostModel().packing_cost(big, "fast")
+    ref_s, ref_n = costs.REFERENCE_PACKING
+    assert seconds == pytest.approx(ref_s * n_big / ref_n) and how == "measured reference packing, scaled per disk"
+    assert costs.CostModel(kinds=object()).packing_cost(big, "fast") == (costs.DEFAULT_COST["packing"]["fast"],
+                                                                       "guessed")
 
 
 def test_dry_run_counts_runs_shared_by_plans_once(fake_yade, monkeypatch, tmp_path):  # noqa: F811

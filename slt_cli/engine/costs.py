@@ -47,7 +47,15 @@ PER_UNIT = "per unit"  # measured_costs' second key of a test kind's seconds per
 # stress, biaxial at 2 MPa confinement; seed 1, default numerics), measured by `make bench` one run at
 # a time (docs/benchmarks.md, section 7): REFERENCE_COST[kind][profile]. A run of another geometry is
 # this scaled by its work units over the reference's (the module docstring).
-REFERENCE_COST: dict[str, dict[str, float]] = {}
+# Measured 2026-12-15 05:46-06:10 UTC (templates of commit 2296807), niced on a 2-core machine at load 8-9:
+# CPU is what the run itself used, which sharing the cores does not inflate much (the same fast UCS
+# took 40.2 and 42.2 s in two load windows).
+REFERENCE_COST: dict[str, dict[str, float]] = {
+    "tension": {"fast": 46.1}, "brazilian": {"fast": 30.0}, "ucs": {"fast": 42.2}, "shear": {"fast": 50.2},
+    "biaxial": {"fast": 83.6},
+}
+# (CPU seconds, disks) of the measured fast tension packing (20 x 40 mm): packings scale per disk from it
+REFERENCE_PACKING = (6.7, 2953)
 REFERENCE_LOADING = {"shear": {"normal_stress": 2e6}, "biaxial": {"confining": 2e6}}
 REFERENCE = "measured reference run (make bench), scaled by N·L/Rmin"
 
@@ -163,6 +171,8 @@ class CostModel:
         if rate is not None and disks:
             n = self.counts[("packing", PER_DISK)]
             return rate * disks, f"scaled per disk from {n} measured packing{'s' if n > 1 else ''}"
+        if disks and self.kinds is None:
+            return REFERENCE_PACKING[0] * disks / REFERENCE_PACKING[1], "measured reference packing, scaled per disk"
         return default_cost("packing", profile), GUESSED
 
 
