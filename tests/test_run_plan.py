@@ -211,7 +211,7 @@ def test_packing_costs_scale_per_disk_and_never_claim_another_size_measured():
     assert seconds == pytest.approx(1.4 * n_big / n_small) and how == "scaled per disk from 1 measured packing"
     # nothing measured in the folder: the measured reference packing, scaled per disk (real kinds only)
     seconds, how = costs.CostModel().packing_cost(big, "fast")
-    ref_s, ref_n = costs.REFERENCE_PACKING
+    ref_s, ref_n = costs.REFERENCE_PACKING["fast"]
     assert seconds == pytest.approx(ref_s * n_big / ref_n) and how == "measured reference packing, scaled per disk"
     assert costs.CostModel(kinds=object()).packing_cost(big, "fast") == (costs.DEFAULT_COST["packing"]["fast"],
                                                                        "guessed")

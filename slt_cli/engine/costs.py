@@ -54,8 +54,9 @@ REFERENCE_COST: dict[str, dict[str, float]] = {
     "tension": {"fast": 46.1}, "brazilian": {"fast": 30.0}, "ucs": {"fast": 42.2}, "shear": {"fast": 50.2},
     "biaxial": {"fast": 83.6},
 }
-# (CPU seconds, disks) of the measured fast tension packing (20 x 40 mm): packings scale per disk from it
-REFERENCE_PACKING = (6.7, 2953)
+# profile -> (CPU seconds, disks) of a measured packing (fast: the 20 x 40 mm tension packing); that
+# profile's packings scale per disk from it
+REFERENCE_PACKING = {"fast": (6.7, 2953)}
 REFERENCE_LOADING = {"shear": {"normal_stress": 2e6}, "biaxial": {"confining": 2e6}}
 REFERENCE = "measured reference run (make bench), scaled by N·L/Rmin"
 
@@ -171,8 +172,9 @@ class CostModel:
         if rate is not None and disks:
             n = self.counts[("packing", PER_DISK)]
             return rate * disks, f"scaled per disk from {n} measured packing{'s' if n > 1 else ''}"
-        if disks and self.kinds is None:
-            return REFERENCE_PACKING[0] * disks / REFERENCE_PACKING[1], "measured reference packing, scaled per disk"
+        ref = REFERENCE_PACKING.get(profile or "")
+        if disks and ref and self.kinds is None:
+            return ref[0] * disks / ref[1], "measured reference packing, scaled per disk"
         return default_cost("packing", profile), GUESSED
 
 
