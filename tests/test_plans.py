@@ -102,3 +102,22 @@ def test_bad_plan_files_name_the_file_and_field(tmp_path):
     (tmp_path / "E.yaml").write_text("plan: [E\n")
     with pytest.raises(InputError, match=r"E.yaml: not valid YAML"):
         d.expand_plan("E", folder=tmp_path)
+
+
+def test_plan_numerics_apply_at_their_profile_only(tmp_path):
+    """numerics: {fast: ...} changes the fast runs (and their keys) and leaves every other profile's
+    runs as a plan without the field has them (the smoke campaign's keys stay)."""
+    from slt_cli.engine import runner
+    body = "title: t\ntest: tension\ncount: 2\npaper: {text: x}\nblocks:\n  - axes: {sigma_cn_MPa: [1, 2]}\n"
+    (tmp_path / "A.yaml").write_text("plan: A\n" + body)
+    (tmp_path / "B.yaml").write_text("plan: B\nnumerics: {fast: {rate_factor: 2, post_peak: 0.8}}\n" + body)
+    plain = {p: [runner.plan_run(r.spec).key for r in d.expand_plan("A", p, folder=tmp_path)]
+             for p in ("smoke", "fast")}
+    lever = {p: d.expand_plan("B", p, folder=tmp_path) for p in ("smoke", "fast")}
+    assert [runner.plan_run(r.spec).key for r in lever["smoke"]] == plain["smoke"]
+    assert all(r.spec["numerics"]["rate_factor"] == 2.0 and r.spec["numerics"]["post_peak"] == 0.8
+               for r in lever["fast"])
+    assert not set(runner.plan_run(r.spec).key for r in lever["fast"]) & set(plain["fast"])
+    (tmp_path / "C.yaml").write_text("plan: C\nnumerics: {fast: {rate: 2}}\n" + body)
+    with pytest.raises(InputError, match=r"C.yaml: field numerics: .*unknown numerics parameter 'rate'"):
+        d.expand_plan("C", folder=tmp_path)

@@ -257,3 +257,14 @@ def test_run_cost_scales_measured_costs_by_work_units(monkeypatch):
     assert seconds == pytest.approx(2.0 * ratio) and how.startswith("measured (1 run)")
     # no reference, nothing measured: the guessed table, as before
     assert costs.CostModel().run_cost(scenes.test_spec("shear", profile="paper"))[1] == costs.GUESSED
+
+
+def test_run_cost_follows_the_loading_rate():
+    from slt_cli.engine import scenes
+    ref = costs.REFERENCE_COST["tension"]["fast"]
+    slow = scenes.test_spec("tension", profile="fast", numerics={"rate_factor": 0.5})
+    fast = scenes.test_spec("tension", profile="fast", numerics={"rate_factor": 4.0})
+    model = costs.CostModel()
+    measured = costs.RATE_COST["tension"]["fast"].get(0.5)
+    assert model.run_cost(slow)[0] == pytest.approx(measured or 2 * ref)
+    assert model.run_cost(fast) == (pytest.approx(ref / 4), costs.REFERENCE + " (rate x1 / 4)")

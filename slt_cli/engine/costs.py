@@ -54,6 +54,11 @@ REFERENCE_COST: dict[str, dict[str, float]] = {
     "tension": {"fast": 46.1}, "brazilian": {"fast": 30.0}, "ucs": {"fast": 42.2}, "shear": {"fast": 50.2},
     "biaxial": {"fast": 83.6},
 }
+# the same runs at another loading rate (numerics.rate_factor), measured the same way:
+# RATE_COST[kind][profile][rate_factor] = CPU seconds; a rate not measured scales the rate-1 cost by 1/rate
+RATE_COST: dict[str, dict[str, dict[float, float]]] = {
+    "tension": {"fast": {0.5: 85.3}}, "brazilian": {"fast": {0.5: 52.5}},
+}
 # profile -> (CPU seconds, disks) of a measured packing (fast: the 20 x 40 mm tension packing); that
 # profile's packings scale per disk from it
 REFERENCE_PACKING = {"fast": (6.7, 2953)}
@@ -81,8 +86,37 @@ def packing_disks(pspec: dict) -> int | None:
         return None
 
 
+# Measured disk-steps per N·L/Rmin against Rmax/Rmin, relative to ratio 1.67 (median over the smoke
+# campaign's finished runs of each kind, /work/campaign/smoke, 2026-12-15 06:20 UTC: 469 tension, 473
+# UCS, 260 Brazilian runs): a wide size distribution needs fewer steps than L/Rmin says (the smallest
+# disks touch larger ones, whose contacts are softer, so the time step is longer). Linear in between,
+# constant beyond the ends; a kind not listed (shear, biaxial: measured at 1.67 only) has 1.
+RATIO_FACTOR = {
+    "tension": ((1.2, 0.96), (1.67, 1.0), (2.0, 1.01), (3.0, 0.94), (4.0, 0.83), (5.0, 0.80), (6.0, 0.76),
+                (7.0, 0.69)),
+    "ucs": ((1.2, 1.02), (1.67, 1.0), (2.0, 0.82), (3.0, 0.65), (4.0, 0.50), (5.0, 0.39)),
+    "brazilian": ((1.0, 0.98), (2.0, 1.01), (3.0, 0.99), (4.0, 0.89), (5.0, 0.84), (6.0, 0.75), (7.0, 0.77),
+                  (8.0, 0.73)),
+}
+
+
+def ratio_factor(kind: str, ratio: float) -> float:
+    """RATIO_FACTOR of kind at Rmax/Rmin = ratio."""
+    pts = RATIO_FACTOR.get(kind)
+    if not pts:
+        return 1.0
+    xs, ys = zip(*pts)
+    if ratio <= xs[0]:
+        return ys[0]
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        if ratio <= x1:
+            return y0 + (y1 - y0) * (ratio - x0) / (x1 - x0)
+    return ys[-1]
+
+
 def run_units(spec: dict, kinds=None) -> float | None:
-    """N * L / Rmin of a test spec (work_units), None if the registry cannot size it."""
+    """N * L / Rmin of a test spec (work_units) times its kind's RATIO_FACTOR, None if the registry
+    cannot size it."""
     from . import scenes
     from .kinds import KINDS
 
@@ -90,7 +124,8 @@ def run_units(spec: dict, kinds=None) -> float | None:
     try:
         width, height = scenes.specimen_size(spec, kinds)
         length = width if kinds[spec["kind"]].loads_width else height
-        return work_units(scenes.estimated_disks(spec, kinds), length, spec["micro"]["rmin"])
+        units = work_units(scenes.estimated_disks(spec, kinds), length, spec["micro"]["rmin"])
+        return units * ratio_factor(spec["kind"], float(spec["micro"]["ratio"]))
     except (KeyError, TypeError, ValueError, AttributeError):
         return None
 
@@ -160,9 +195,10 @@ class CostModel:
         if units and per_unit:
             n = self.counts[(f"{kind}/{PER_UNIT}", profile)]
             return per_unit * units, f"{MEASURED} ({n} run{'s' if n > 1 else ''}), scaled by N·L/Rmin"
-        ref = reference_cost(kind, profile) if self.kinds is None else None  # real kinds only
+        rate = float(spec.get("numerics", {}).get("rate_factor", 1.0))
+        ref = reference_cost(kind, profile, rate) if self.kinds is None else None  # real kinds only
         if units and ref:
-            return ref[0] * units / ref[1], REFERENCE
+            return ref[0] * units / ref[1], ref[2]
         return self.cost(kind, profile)
 
     def packing_cost(self, pspec: dict, profile: str | None) -> tuple[float, str]:
@@ -178,15 +214,21 @@ class CostModel:
         return default_cost("packing", profile), GUESSED
 
 
-def reference_cost(kind: str, profile: str | None) -> tuple[float, float] | None:
-    """(CPU seconds, work units) of the measured reference run of kind at profile (REFERENCE_COST)."""
+def reference_cost(kind: str, profile: str | None, rate: float = 1.0) -> tuple[float, float, str] | None:
+    """(CPU seconds, work units, how) of the measured reference run of kind at profile and loading rate
+    (REFERENCE_COST, RATE_COST; a rate not measured: the rate-1 run's cost / rate)."""
     seconds = REFERENCE_COST.get(kind, {}).get(profile or "")
     if not seconds:
         return None
+    how = REFERENCE
+    if rate != 1.0:
+        at = RATE_COST.get(kind, {}).get(profile or "", {}).get(rate)
+        seconds, how = (at, f"{REFERENCE} (at rate x{rate:g})") if at else (
+            seconds / rate, f"{REFERENCE} (rate x1 / {rate:g})")
     from . import scenes
 
     units = run_units(scenes.test_spec(kind, profile=profile, loading=dict(REFERENCE_LOADING.get(kind, {}))))
-    return (seconds, units) if units else None
+    return (seconds, units, how) if units else None
 
 
 def estimate_seconds(costs: list[float], workers: int) -> float:

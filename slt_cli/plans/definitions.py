@@ -77,7 +77,22 @@ class PlanFile(_Strict):
     count: int
     paper: Paper
     fixed: dict[str, float] = {}
+    # profile -> numerics of every run of the plan at that profile (scenes.NUMERICS_DEFAULTS' names);
+    # a profile not named runs the defaults (its run keys are those of a plan without this field)
+    numerics: dict[str, dict[str, float]] = {}
     blocks: list[Block]
+
+    @field_validator("numerics")
+    @classmethod
+    def _numerics(cls, v):
+        for profile, values in v.items():
+            if profile not in scenes.PROFILES:
+                raise ValueError(f"unknown profile {profile!r}; choose one of {', '.join(scenes.PROFILES)}")
+            unknown = sorted(set(values) - set(scenes.NUMERICS_DEFAULTS))
+            if unknown:
+                raise ValueError(f"unknown numerics parameter {unknown[0]!r}; known: "
+                                 f"{', '.join(sorted(scenes.NUMERICS_DEFAULTS))}")
+        return v
 
     @field_validator("test")
     @classmethod
@@ -191,8 +206,9 @@ def _si(x: float) -> float:
     return float(f"{x:.12g}")
 
 
-def spec_of(test: str, params: dict, profile: str = "fast", seed: int = 1) -> dict:
-    """The test spec of one point of a plan (plan units in, SI spec out)."""
+def spec_of(test: str, params: dict, profile: str = "fast", seed: int = 1, numerics: dict | None = None) -> dict:
+    """The test spec of one point of a plan (plan units in, SI spec out); numerics: the plan's at this
+    profile (PlanFile.numerics), else the defaults."""
     micro: dict[str, float] = {}
     loading: dict[str, float] = {}
     for name, value in params.items():
@@ -203,7 +219,7 @@ def spec_of(test: str, params: dict, profile: str = "fast", seed: int = 1) -> di
     if "strength_ratio" in params:
         sigma = micro.get("sigma_cn", scenes.MICRO_DEFAULTS["sigma_cn"])
         micro["tau_cs"] = _si(float(params["strength_ratio"]) * sigma)
-    return scenes.test_spec(test, micro, loading, profile=profile, seed=seed)
+    return scenes.test_spec(test, micro, loading, profile=profile, seed=seed, numerics=numerics)
 
 
 def expand_plan(name: str, profile: str = "fast", seed: int = 1, folder: Path | None = None) -> list[PlanRun]:
@@ -214,7 +230,8 @@ def expand_plan(name: str, profile: str = "fast", seed: int = 1, folder: Path | 
             # the plan's fixed values, then the block's, then the point's own (most specific wins)
             params = {**plan.fixed, **block.fixed, **point}
             ordered = {k: params[k] for k in KNOWN if k in params}
-            runs.append(PlanRun(name, len(runs), spec_of(plan.test, ordered, profile, seed), ordered))
+            spec = spec_of(plan.test, ordered, profile, seed, plan.numerics.get(profile))
+            runs.append(PlanRun(name, len(runs), spec, ordered))
     if len(runs) != plan.count:
         raise InputError(f"{plan_path(name, folder)}: expands to {len(runs)} runs but says count: "
                          f"{plan.count}; fix the file")
