@@ -168,8 +168,10 @@ def markdown(data: dict) -> list[str]:
            "`numerics.dt_safety` (default 0.7). Error = value / reference − 1, the reference being the same "
            "profile's seed 1 extrapolated to rate → 0 from rate ×1 and ×½ (linear in the rate); paper rows "
            "are read against the fast reference. CPU s = the YADE process's user + system time "
-           "(`benchmarks/accuracy.py`, one run at a time, niced). Figure: `docs/figures/accuracy_vs_time.png`.",
-           ""]
+           "(`benchmarks/accuracy.py`, one run at a time, niced). Figure: `docs/figures/accuracy_vs_time.png`. "
+           "The paper profile is not in this matrix (phase P, not run here): one paper UCS cost 668 s CPU "
+           "(section 5), 16× a fast one, so rate → 0 at each profile is the reference, and the paper-size "
+           "effect stays section 5's UCS row (fast 36.97 → paper 34.98 MPa).", ""]
     out += ["| test | profile | seed | rate × | dt safety | status | value MPa | error | CPU s | steps | disks |",
             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     order = {"smoke": 0, "fast": 1, "paper": 2}

@@ -33,7 +33,8 @@ def _panel(ax, test: str, t: dict, label: str, default_dt: float) -> None:
                         yerr=100 * statistics.stdev(v) / ref, fmt="_", color="k", capsize=5, lw=1.5, zorder=4)
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xscale("log")
-    from matplotlib.ticker import FuncFormatter, NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
     refs = ", ".join(f"{p} {t['refs'][p][0] / 1e6:.2f} MPa" for p in ("smoke", "fast") if t["refs"][p][0])
@@ -44,10 +45,11 @@ def _panel(ax, test: str, t: dict, label: str, default_dt: float) -> None:
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
 
 
-def _legend(ax, default_dt: float) -> None:
+def _legend(ax, default_dt: float, profiles) -> None:
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], marker=m, ls="", color="0.3", ms=8, label=f"{p} profile") for p, m in MARKS.items()]
+    handles = [Line2D([], [], marker=m, ls="", color="0.3", ms=8, label=f"{p} profile")
+               for p, m in MARKS.items() if p in profiles]
     handles += [Line2D([], [], marker="o", ls="", color=c, ms=8, label=lab) for c, lab in RATES.values()]
     handles += [Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", ms=8, mew=1.5,
                        label=f"hollow: dt safety ≠ {default_dt:g} (0.5 or 1.0)"),
@@ -55,8 +57,9 @@ def _legend(ax, default_dt: float) -> None:
                        label="seed mean ± sd (seeds 1–3)")]
     ax.legend(handles=handles, loc="center", fontsize=11, frameon=False)
     ax.axis("off")
-    ax.text(0.5, 0.02, "paper rows are read against the fast reference", ha="center", fontsize=10,
-            transform=ax.transAxes)
+    if "paper" in profiles:
+        ax.text(0.5, 0.02, "paper rows are read against the fast reference", ha="center", fontsize=10,
+                transform=ax.transAxes)
 
 
 def figure(tab: dict, path: Path, labels: dict | None = None, default_dt: float = 0.7) -> Path | None:
@@ -72,7 +75,7 @@ def figure(tab: dict, path: Path, labels: dict | None = None, default_dt: float 
     fig, axes = plt.subplots(2, 3, figsize=(16, 10))
     for ax, test in zip(axes.flat, tab):
         _panel(ax, test, tab[test], labels.get(test, ""), default_dt)
-    _legend(axes.flat[-1], default_dt)
+    _legend(axes.flat[-1], default_dt, {r["profile"] for t in tab.values() for r in t["rows"]})
     fig.suptitle("Accuracy against CPU time per run: table 3's model at the smoke and fast profiles, seeds 1–3 "
                  "at the default rate (benchmarks/accuracy.py)", fontsize=13)
     fig.tight_layout(rect=(0, 0, 1, 0.96))

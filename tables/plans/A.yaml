@@ -9,6 +9,11 @@ paper:
   count: 280
   feeds: [table04]
 fixed: {kk: 3.5, tau_cs_MPa: 50}
+# fast profile at rate x2 (50 wave transits to the estimated peak): direct tension is rate-insensitive
+# within the scatter of the rate itself (table 3, fast, seed 1: sigma_t 9.67 / 9.77 / 9.75 MPa at rate
+# x2 / x1 / x1/2, -0.5% / +0.5% / +0.3% against rate -> 0) at 0.48x the CPU (docs/benchmarks.md
+# section 7); smoke and paper keep the default rate (and the smoke campaign its keys)
+numerics: {fast: {rate_factor: 2}}
 blocks:
   # Table 4's K_D grid: Rmin rows 0.1-0.5 mm, 8 ratio columns (the 8th, unlabelled in the PDF, read as 7).
   # It has 6 Rmin rows (48 cells); Rmin 0.25 mm (a row of table 4's K_B) is added to reach 56 = 7 x 8.

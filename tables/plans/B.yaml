@@ -9,6 +9,11 @@ paper:
   count: 252
   feeds: [table05]
 fixed: {tau_cs_MPa: 50}
+# fast profile at rate x2 (50 wave transits to the estimated peak): direct tension is rate-insensitive
+# within the scatter of the rate itself (table 3, fast, seed 1: sigma_t 9.67 / 9.77 / 9.75 MPa at rate
+# x2 / x1 / x1/2, -0.5% / +0.5% / +0.3% against rate -> 0) at 0.48x the CPU (docs/benchmarks.md
+# section 7); smoke and paper keep the default rate (and the smoke campaign its keys)
+numerics: {fast: {rate_factor: 2}}
 blocks:
   # Table 5's grid is Rmin 0.1-0.5 mm x ratio 1.67, 2, 3, 4 (24 cells); 19 cells hold a fit. The 21
   # geometries are those 19 plus the two empty cells with the smallest Rmax, (0.1, 4) and (0.3, 1.67);
