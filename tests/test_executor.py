@@ -81,11 +81,13 @@ def test_execute_interrupted_kills_runs_and_reraises(fake_yade, tmp_path):  # no
     items = [("T", scene.make_spec("tension", sigma_cn=c)) for c in (1e6, 5e6, 15e6)]
 
     def interrupt_soon():
-        for _ in range(200):
-            if fake_yade.calls("tension"):
-                break
-            time.sleep(0.02)
-        os.kill(os.getpid(), signal.SIGINT)  # a real signal wakes the main thread's wait
+        try:
+            for _ in range(200):
+                if fake_yade.calls("tension"):
+                    break
+                time.sleep(0.02)
+        finally:  # whatever happens while polling, the interrupt comes
+            os.kill(os.getpid(), signal.SIGINT)  # a real signal wakes the main thread's wait
 
     t = threading.Thread(target=interrupt_soon)
     t.start()
