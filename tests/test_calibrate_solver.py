@@ -66,7 +66,11 @@ def evaluator(model, solver_box):
                     vals[t.name] = float(np.mean([v["tx"](t.confining) for v in per]))
             else:
                 vals[t.name] = float(np.mean([v[t.kind] for v in per]))
-        return Point(name, micro, to_x(micro, solver_box[0].levers), vals, base=base, seeds=tuple(seeds))
+        per_seed = {s: {t.name: (v["tx"](t.confining) if t.kind == "triaxial" else v[t.kind])
+                        for t in solver_box[0].targets if full or t.kind != "triaxial"}
+                    for s, v in zip(seeds, per)}
+        return Point(name, micro, to_x(micro, solver_box[0].levers), vals, base=base, seeds=tuple(seeds),
+                     per_seed=per_seed)
     return evaluate
 
 
@@ -268,6 +272,12 @@ def test_the_final_set_is_judged_on_every_seed():
     solver, res = calibrate(model, model.lab(TRUTH), names=("E", "nu", "fc"), tolerance=0.05)
     assert res.final.seeds == (1, 2) and res.runs <= 30
     assert res.final.values["fc"] == pytest.approx(np.mean([model.macro(res.final.micro, s)["fc"] for s in (1, 2)]))
+    # the first set meeting every target on seed 1 misses fc on the mean (-7.5 %); the offset it measures
+    # lets the next one-seed sets aim above the lab, and the calibration converges on the mean
+    stages = [e["stage"] for e in res.log]
+    assert "replicate" in stages and stages.index("replicate") < len(stages) - 2
+    assert solver.seed_offsets()["fc"] == pytest.approx(math.log(0.925), abs=1e-6)
+    assert res.converged and abs(solver.targets[2].error(res.final.values["fc"])) <= 0.05
 
 
 def test_a_one_seed_set_is_judged_as_its_mean_would_be():
