@@ -139,7 +139,11 @@ def markdown(rows: list[dict], notes=()) -> list[str]:
            "`advance_mean`: the same steps of the same packing with no hook), measured in one run. *Bare "
            "script*: the same script's set-up, then the same number of bare `O.step()` calls in another "
            "process, timed alone; on a shared machine the two processes see different loads, so this ratio "
-           "carries that noise (the in-run one does not).", ""]
+           "carries that noise (the in-run one does not). The hooks (templates _common, _cbm, _cbm_state): "
+           "positions and kinetic energy from YADE's C++ (utils.coordsAndDisplacements, utils.kineticEnergy), "
+           "the divergence check on those arrays, fix_new_contacts and bond_state in one pass over the "
+           "interactions per sample (scan_contacts), the time-step bound updated from the contacts made and gone "
+           "since the last sample with a full bound every 20 samples.", ""]
     out += [f"- {n}" for n in notes] + ([""] if notes else [])
     out += ["| kind | disks | steps | slt CPU s | stepping in the run s | in-run ratio | bare script CPU s | "
             "ratio to the bare script | load | measured |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]

@@ -38,15 +38,18 @@ def estimates(workers: int, profile: str = "fast") -> dict:
 
 
 def what_if(ratios: dict, workers: int, profile: str = "fast") -> float:
-    """estimate_s of A..I,BR at profile if every run of kind k cost ratios[k] times what the dry run
-    charges it (a measured lever: e.g. rate x2's CPU over rate x1's), packings unchanged."""
+    """estimate_s of A..I,BR at profile if every run of kind k at rate x1 cost ratios[k] times what the
+    dry run charges it (a measured lever: e.g. rate x2's CPU over rate x1's), packings unchanged."""
     from slt_cli.commands import run_plan as rp
     from slt_cli.engine import costs
 
     with tempfile.TemporaryDirectory(prefix="slt-plan-costs-") as empty:
         rows = rp.distinct(rp.plan_table(rp.expand_spec("A..I,BR", profile=profile, seed=1), Path(empty)))
         model = costs.CostModel.from_out_dir(Path(empty))
-        runs = [model.run_cost(r["planned"].spec)[0] * ratios.get(r["kind"], 1.0) for r in rows]
+        # a run already at another rate (a plan's own numerics) keeps its cost
+        runs = [model.run_cost(r["planned"].spec)[0]
+                * (ratios.get(r["kind"], 1.0) if r["planned"].spec["numerics"]["rate_factor"] == 1.0 else 1.0)
+                for r in rows]
         packs = {r["packing_key"]: model.packing_cost(r["packing_spec"], profile)[0] for r in rows if r["packing_key"]}
     return costs.plan_seconds(runs, list(packs.values()), workers)
 
@@ -73,10 +76,31 @@ def levers(data: dict, workers: int) -> list[str]:
         out[-1] += (f"{accuracy._pct(r1['error']) if r1 else 'n/a'} | {accuracy._pct(r2['error']) if r2 else 'n/a'} | "
                     f"{f'{100 * sd / mean:.1f}% (n = {n})' if sd else 'n/a'} |")
     if ratios:
-        for kinds in (("tension", "brazilian"), tuple(ratios)):
+        for kinds in (("brazilian",), ("brazilian", "ucs"), tuple(ratios)):
             sel = {k: v for k, v in ratios.items() if k in kinds}
-            out.append(f"- rate ×2 on {', '.join(sel)}: estimate {what_if(sel, workers) / 3600:.1f} h on {workers} "
-                       "workers (extrapolated)")
+            out.append(f"- if the rate-×1 runs of {', '.join(sel)} also ran at rate ×2 (not done: the figure shows "
+                       f"it adds bias): estimate {what_if(sel, workers) / 3600:.1f} h on {workers} workers "
+                       "(extrapolated)")
+    return out
+
+
+def references(data: dict) -> list[str]:
+    """REFERENCE_COST and RATE_COST (the dry run's constants) beside this bench folder's measurements of
+    the same runs: a difference says the constants need updating (by hand, in slt_cli/engine/costs.py)."""
+    from benchmarks import accuracy
+    from slt_cli.engine import costs
+
+    out = ["", "The dry run's constants against this benchmark folder's runs (CPU s, fast, seed 1):", "",
+           "| test | rate × | REFERENCE_COST / RATE_COST | measured here |", "| --- | --- | --- | --- |"]
+    tab = accuracy.table(data)
+    for test in accuracy.TESTS:
+        for rate in (1.0, 0.5, 2.0):
+            const = (costs.REFERENCE_COST.get(test, {}).get("fast") if rate == 1.0
+                     else costs.RATE_COST.get(test, {}).get("fast", {}).get(rate))
+            r = accuracy.pick(tab[test]["rows"], "fast", 1, rate)
+            if const or r:
+                out.append(f"| {test} | {rate:g} | {const if const else 'n/a'} | "
+                           f"{accuracy._num(r['cpu_s']) if r else 'n/a'} |")
     return out
 
 
@@ -116,7 +140,8 @@ def main(argv=None) -> int:
     bench = args.dir / "measurements.json"
     if bench.exists():
         import json
-        lines += levers(json.loads(bench.read_text()), args.workers)
+        data = json.loads(bench.read_text())
+        lines += levers(data, args.workers) + references(data)
     print("\n".join(lines))
     if args.markdown:
         from benchmarks.sections import splice
