@@ -203,10 +203,10 @@ def markdown(data: dict) -> list[str]:
 
 
 # use -> (profile, rate factor, why): the settings compared in the recommendation table
-USES = (("calibration loop", "smoke", 1.0, "many runs per calibration: seconds each"),
-        ("table campaign", "fast", 1.0, "~1 400 runs: the default numerics"),
-        ("table campaign, cheaper", "fast", 2.0, "rate ×2: half the loading steps"),
-        ("final check", "fast", 0.5, "one run per property: rate ×½"))
+USES = (("calibration loop (pipeline check)", "smoke", 1.0, "seconds per run"),
+        ("calibration loop, table campaign", "fast", 1.0, "the default"),
+        ("table campaign, rate ×2", "fast", 2.0, "plans A and B at fast"),
+        ("final check", "fast", 0.5, "rate ×½"))
 
 
 def recommendations(tab: dict) -> list[str]:
@@ -227,7 +227,35 @@ def recommendations(tab: dict) -> list[str]:
             spread = f"±{100 * sd / mean:.1f}% (n = {n})" if sd else "n/a"
             out.append(f"| {test} | {use} | {profile}, rate ×{rate:g} ({why}) | {_pct(r['value'] / ref - 1)} | "
                        f"{spread} | {_num(r['cpu_s'])} |")
-    return out
+    return out + recommended(tab)
+
+
+def _span(tab: dict, profile: str, rate: float, tests=TESTS) -> str:
+    errs, cpus = [], []
+    for test in tests:
+        r, ref = pick(tab[test]["rows"], profile, 1, rate), tab[test]["refs"]["fast"][0]
+        if r and ref:
+            errs.append(r["value"] / ref - 1)
+            cpus.append(r["cpu_s"] or 0.0)
+    if not errs:
+        return "not measured"
+    if len(errs) == 1:
+        return f"{_pct(errs[0])}, {cpus[0]:.0f} s CPU per run"
+    return f"{_pct(min(errs))} to {_pct(max(errs))}, {min(cpus):.0f}–{max(cpus):.0f} s CPU per run"
+
+
+def recommended(tab: dict) -> list[str]:
+    """The recommended setting per use, with its measured error span (against fast rate -> 0) and cost."""
+    rest = tuple(t for t in TESTS if t != "tension")
+    return ["", "**Recommended settings** (errors against the fast profile's rate → 0 value, seed 1, all five tests):",
+            f"- calibration loop: **fast, rate ×1** (the default: {_span(tab, 'fast', 1.0)}); smoke "
+            f"({_span(tab, 'smoke', 1.0)}) checks the input and the pipeline only: its small specimens add a size "
+            "effect and a seed scatter larger than any numerics.",
+            f"- table campaign (plans A..I, BR at fast): **rate ×1**, except direct tension (plans A, B) at **rate ×2** "
+            f"(tension {_span(tab, 'fast', 2.0, ('tension',))}; the other tests at ×2: {_span(tab, 'fast', 2.0, rest)}, "
+            "so they keep ×1).",
+            f"- final check of a calibrated set: **fast at rate ×½** ({_span(tab, 'fast', 0.5)}), or the paper profile "
+            "for the specimen-size effect (section 5: UCS fast → paper −5.4%, at 16× the CPU of a fast run)."]
 
 
 def _mpa(v) -> str:
