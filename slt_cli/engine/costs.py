@@ -57,7 +57,7 @@ REFERENCE_COST: dict[str, dict[str, float]] = {
 # the same runs at another loading rate (numerics.rate_factor), measured the same way:
 # RATE_COST[kind][profile][rate_factor] = CPU seconds; a rate not measured scales the rate-1 cost by 1/rate
 RATE_COST: dict[str, dict[str, dict[float, float]]] = {
-    "tension": {"fast": {0.5: 85.3, 2.0: 22.3}}, "brazilian": {"fast": {0.5: 52.5}}, "ucs": {"fast": {0.5: 67.7}},
+    "tension": {"fast": {0.5: 85.3, 2.0: 22.3}}, "brazilian": {"fast": {0.5: 52.5, 2.0: 16.7}}, "ucs": {"fast": {0.5: 67.7}},
 }
 # profile -> (CPU seconds, disks) of a measured packing (fast: the 20 x 40 mm tension packing); that
 # profile's packings scale per disk from it

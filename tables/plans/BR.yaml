@@ -10,6 +10,12 @@ paper:
   count: null
   feeds: [table04]
 fixed: {kk: 3.5, tau_cs_MPa: 50}
+# fast profile at rate x2 (50 wave transits to the estimated peak): the Brazilian sigma_t is rate-sensitive
+# (table 3, fast, seed 1: +0.9 / +1.8 / +3.4% at rate x1/2 / x1 / x2 against rate -> 0), but the +1.6%
+# that x2 adds is a fifth of the fast seed scatter (sd 7.6% over seeds 1-3), which a one-seed K_B cell
+# carries anyway (its five sigma_cn runs share one packing); 0.56x the CPU (docs/benchmarks.md section 7).
+# Smoke and paper keep the default rate (and the smoke campaign its keys)
+numerics: {fast: {rate_factor: 2}}
 blocks:
   - geometries: {rmin_mm: [0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4], ratio: [1, 2, 3, 4, 5, 6, 7, 8]}
     axes: {sigma_cn_MPa: [1, 5, 15, 20, 30]}
