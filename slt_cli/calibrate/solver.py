@@ -8,9 +8,11 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      offsets measured on the sets run on every seed, ``seed_offsets``);
   2. reach analysis: the bounded least-squares problem over the levers' ranges, as far as the runs support
      a linear model (``REACH`` lever steps beyond the values simulated so far: the model's responses
-     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together.  When some cannot, the lowest-priority one among those that
-     miss is given up (weight ``W_GIVEN_UP``) and the analysis repeats.  With ``bond_range: auto`` the
-     bond range is freed only when sigma_t or fc is given up with it held at 0;
+     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together.  When some
+     cannot, the lowest-priority one among those that miss is given up (weight ``W_GIVEN_UP``) and the
+     analysis repeats; a target given up with every lever free stays given up.  With ``bond_range: auto``
+     a frozen bond range is freed only when sigma_t or fc is given up with it held at 0 (``loop.make_solver``
+     starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
      Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
      base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
@@ -18,7 +20,8 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      optimisation, which must not lose the kept targets to the seed scatter).
 
 Before each step the Jacobian is refitted from every run so far (``update_jacobian``: a multi-secant,
-least-change generalisation of Broyden's update, with the SLT seed as the prior); ``add`` adapts the trust
+least-change generalisation of Broyden's update, with the SLT seed as the prior, fitting only the levers
+that move each target, ``levers.moves``); ``add`` adapts the trust
 radius (halved after a failed or worse point, grown after a better one).  Given-up
 targets rank only sets that meet every kept target (``rank``, for the base and the final set): they never
 make another target's best set lose.
