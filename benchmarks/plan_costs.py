@@ -20,6 +20,20 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 TARGET_S = 8 * 3600.0
+# Measured once on the smoke campaign's finished runs (/work/campaign/smoke, 2026-12-15 06:20 UTC; its
+# result files hold every run's series): what the other levers of issue 11 would give
+NOTES = (
+    "The cost law checked against the smoke campaign's measured disk-steps (n_disks × steps of every finished "
+    "run), per plan, measured / predicted: A 1.02, B 1.11, C 0.99, D 0.88, E 0.96, F 0.95, G 1.22, H 1.02, "
+    "I 1.10 (RATIO_FACTOR in; N·L/Rmin alone gave D 0.71, F 0.80): the estimate carries about that uncertainty.",
+    "Stop rules (post-peak drop to 0.7 of the peak now), replayed on the smoke campaign's series: stopping at "
+    "0.8 would save 2.6% of the steps of tension (469 runs, no peak changed), 5.4% of UCS (473 runs, one "
+    "peak −1.7%), 6.6% of shear (134 runs, none changed), 7.6% of Brazilian (260 runs, 12 peaks changed, "
+    "worst −23%); at fast the tails are short (peak to stop: tension 4%, Brazilian 8%, UCS 18%, shear 9% "
+    "of the steps) and a 0.8 stop saves 0–5%: not taken.",
+    "Elastic-only runs: no plan needs only E and ν (plan F feeds table 9 with E, and figure 12(b) with fc). "
+    "Shared packings: already shared (144 packings for 1 356 runs, one per geometry and seed).",
+)
 
 
 def estimates(workers: int, profile: str = "fast") -> dict:
@@ -125,8 +139,8 @@ def markdown(est: dict, workers: int) -> list[str]:
         out.append(f"| {label} | {e['runs']} | {fmt_duration(e['estimate_s'])} ({e['estimate_s']:.0f} s) | {basis} |")
     verdict = "met" if total <= TARGET_S else "not met"
     out += ["", f"All plans (runs shared between plans counted once): estimate_s = {total:.0f} s = "
-            f"{total / 3600:.1f} h on {workers} workers; target ≤ 8 h: **{verdict}**."]
-    return out
+            f"{total / 3600:.2f} h on {workers} workers; target ≤ 8 h: **{verdict}**.", ""]
+    return out + [f"- {n}" for n in NOTES]
 
 
 def main(argv=None) -> int:
