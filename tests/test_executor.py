@@ -80,8 +80,6 @@ def test_execute_interrupted_kills_runs_and_reraises(fake_yade, tmp_path):  # no
     fake_yade.configure(mode="hang", kinds=["tension"])
     items = [("T", scene.make_spec("tension", sigma_cn=c)) for c in (1e6, 5e6, 15e6)]
 
-    raised = threading.Event()
-
     def interrupt_soon():
         try:
             for _ in range(200):
@@ -89,14 +87,11 @@ def test_execute_interrupted_kills_runs_and_reraises(fake_yade, tmp_path):  # no
                     break
                 time.sleep(0.02)
         finally:  # whatever happens while polling, the interrupt comes
-            # Twice in full-suite runs at load ~8 one SIGINT did not become a KeyboardInterrupt out
-            # of execute (cause not found; alone the test passes); a user's second Ctrl-C is what this
-            # repeat stands for. 2 s apart, so a repeat never lands in the cleanup of the first.
-            for _ in range(4):
-                os.kill(os.getpid(), signal.SIGINT)  # a real signal wakes the main thread's wait
-                if raised.wait(2.0):
-                    break
+            os.kill(os.getpid(), signal.SIGINT)  # a real signal wakes the main thread's wait
 
+    # A process started in the background by a non-interactive shell (`pytest ... &`) inherits SIGINT
+    # ignored, and Python then installs no KeyboardInterrupt handler: give this test Ctrl-C's default.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     t = threading.Thread(target=interrupt_soon)
     t.start()
     t0 = time.monotonic()
@@ -105,7 +100,7 @@ def test_execute_interrupted_kills_runs_and_reraises(fake_yade, tmp_path):  # no
             execute(items, tmp_path / "out", LocalExecutor(2), template_root=TEMPLATE_ROOT,
                     kinds=scene.KINDS)
     finally:
-        raised.set()
+        signal.signal(signal.SIGINT, previous)
     t.join()
     assert time.monotonic() - t0 < 10
     assert not list((tmp_path / "out/runs").glob("*/result.h5*"))

@@ -51,8 +51,6 @@ class FakeYade:
             return []
         text = self.calls_file.read_text()
         # a line being appended by a worker right now may be read half-written: only whole lines count
-        # (a test thread polling calls() would otherwise die of a JSONDecodeError; the likely cause of
-        # one "DID NOT RAISE" of test_execute_interrupted_kills_runs_and_reraises at load 8)
         text = text[: text.rfind("\n") + 1]
         rows = [json.loads(line) for line in text.splitlines() if line]
         return [r for r in rows if kind is None or r["kind"] == kind]
