@@ -11,7 +11,7 @@ arguments and returns a picklable dataclass.  See docs/runner.md and docs/cluste
 from __future__ import annotations
 
 import threading
-from concurrent.futures import Executor, Future, ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
@@ -71,6 +71,17 @@ class SyncExecutor(Executor):
 
 
 FakeScheduler = SyncExecutor
+
+WAKE_S = 0.5  # the main thread's longest sleep while runs go on
+
+
+def _completed(futures):
+    """The futures as they finish (like as_completed), the waiting thread waking every WAKE_S: a
+    Ctrl-C is then acted on at once even when the kernel hands the signal to a worker thread."""
+    pending = set(futures)
+    while pending:
+        done, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)
+        yield from done
 
 
 EXECUTORS = ("local", "dask")
@@ -171,10 +182,10 @@ def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
         futures = {executor.submit(runner.run_one, p if p is not None else spec, out_dir, **kw):
                    (plan, getattr(spec, "spec", spec))
                    for (plan, spec), p in zip(items, planned)}
-        for fut in as_completed(pack_futures):
+        for fut in _completed(pack_futures):
             if on_packing is not None and fut.exception() is None:
                 on_packing(fut.result())
-        for fut in as_completed(futures):
+        for fut in _completed(futures):
             plan, spec = futures[fut]
             err = fut.exception()
             if isinstance(err, runner.RunInterrupted):
