@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from slt_cli.compare import compare
+from benchmarks.report import _table
+from slt_cli.compare import compare, table6
 from slt_cli.plans.definitions import expand_plan
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,7 +28,6 @@ TABLE_OF = {"C": "7", "BR": "4 (K_B)", "H": "13", "D": "8, 10, 11", "A": "4 (K_D
 # why runs of a plan are missing, where the reason is known and measured (docs/cbm-on-yade.md, genesis)
 WHY_MISSING = {"BR": "the Rmax/Rmin = 1 packings at Rmin 0.1, 0.15, 0.2, 0.3 mm do not jam at porosity 0.16 "
                      "without genesis friction; 0.25, 0.35, 0.4 mm did"}
-HU_FIT, HU_THEORY = (1.698, 2.21), (1.0, 3.0)
 
 
 def _g(v) -> str:
@@ -39,19 +39,18 @@ def _range(lo, hi) -> str:
 
 
 def plans_block(tables: Path) -> list[str]:
-    rows = ["| plan | runs | ok | not ok / missing | cells | table |", "| --- | --- | --- | --- | --- | --- |"]
+    rows = []
     for plan in PLANS:
         path = tables / "plans" / plan / "results.csv.gz"
         if not path.exists():
-            rows.append(f"| {plan} | {len(expand_plan(plan, profile='smoke'))} | — | not run | — | {TABLE_OF[plan]} |")
+            rows.append([plan, len(expand_plan(plan, profile="smoke")), "—", "not run", "—", TABLE_OF[plan]])
             continue
         frame = pd.read_csv(path)
         ok = int((frame["status"] == "ok").sum())
         bad = len(frame) - ok
         note = "—" if not bad else f"{bad} missing" + (f" ({WHY_MISSING[plan]})" if plan in WHY_MISSING else "")
-        cells = _cells(tables, plan)
-        rows.append(f"| {plan} | {len(frame)} | {ok} | {note} | {cells} | {TABLE_OF[plan]} |")
-    return rows
+        rows.append([plan, len(frame), ok, note, _cells(tables, plan), TABLE_OF[plan]])
+    return _table(["plan", "runs", "ok", "not ok / missing", "cells", "table"], rows)
 
 
 def _cells(tables: Path, plan: str) -> str:
@@ -63,19 +62,18 @@ def _cells(tables: Path, plan: str) -> str:
 
 
 def compare_block(doc: dict) -> list[str]:
-    rows = ["| coefficient | table | cells paper / yade / both | paper range | YADE range | theory (t. 6) | "
-            "median rel. diff. | median diff. | in theory: paper, YADE |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows = []
     for s in sorted(doc["summary"], key=lambda s: (int(s["table"]), s["coefficient"])):
         theory = "—" if s["theory_lo"] is None else f"{_g(s['theory_lo'])}–{_g(s['theory_hi'])}"
         rel = "—" if s["median_rel_diff"] is None else f"{s['median_rel_diff'] * 100:+.1f}%".replace("-", "−")
         dif = "—" if s["median_diff"] is None else f"{s['median_diff']:+.3g}".replace("-", "−")
         inth = ("—" if s["left_in_theory"] is None else
                 f"{s['left_in_theory']}/{s['left_cells']}, {s['right_in_theory']}/{s['right_cells']}")
-        rows.append(f"| {s['coefficient']} | {s['table']} | {s['left_cells']} / {s['right_cells']} / "
-                    f"{s['common_cells']} | {_range(s['left_min'], s['left_max'])} | "
-                    f"{_range(s['right_min'], s['right_max'])} | {theory} | {rel} | {dif} | {inth} |")
-    return rows
+        rows.append([s["coefficient"], s["table"], f"{s['left_cells']} / {s['right_cells']} / {s['common_cells']}",
+                     _range(s["left_min"], s["left_max"]), _range(s["right_min"], s["right_max"]), theory, rel,
+                     dif, inth])
+    return _table(["coefficient", "table", "cells paper / yade / both", "paper range", "YADE range",
+                   "theory (t. 6)", "median rel. diff.", "median diff.", "in theory: paper, YADE"], rows)
 
 
 def kdkb_block(tables: Path) -> str:
@@ -89,13 +87,15 @@ def kdkb_block(tables: Path) -> str:
 
 
 def hu_block(tables: Path) -> str:
+    t6 = table6()["h_U"]  # table 6's ranges have one home (tables/paper/ranges, slt_cli.theory)
+    fit, theory = (t6["paper_fit_lo"], t6["paper_fit_hi"]), (t6["theory_lo"], t6["theory_hi"])
     t = pd.read_csv(tables / "table11.csv")
     h = t[t.coefficient == "h_U"]["value"]
     lo = t[t.coefficient == "h_U"].loc[h.idxmin()]
-    in_fit = int(((h >= HU_FIT[0]) & (h <= HU_FIT[1])).sum())
-    in_th = int(((h >= HU_THEORY[0]) & (h <= HU_THEORY[1])).sum())
+    in_fit = int(((h >= fit[0]) & (h <= fit[1])).sum())
+    in_th = int(((h >= theory[0]) & (h <= theory[1])).sum())
     return (f"YADE's {len(h)} cells span {h.min():.2f}–{h.max():.2f} (median {h.median():.2f}); {in_fit} of "
-            f"{len(h)} lie in {HU_FIT[0]}–{HU_FIT[1]}, {in_th} in {HU_THEORY[0]:g}–{HU_THEORY[1]:g} (the lowest, "
+            f"{len(h)} lie in {fit[0]:g}–{fit[1]:g}, {in_th} in {theory[0]:.3g}–{theory[1]:.3g} (the lowest, "
             f"{h.min():.2f}, at Rmin {lo.rmin_mm:g} mm, Rmax/Rmin {lo.ratio:g}, τcs/σcn {lo.strength_ratio:g})")
 
 

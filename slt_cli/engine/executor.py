@@ -76,8 +76,9 @@ WAKE_S = 0.5  # the main thread's longest sleep while runs go on
 
 
 def _completed(futures):
-    """The futures as they finish (like as_completed), the waiting thread waking every WAKE_S: a
-    Ctrl-C is then acted on at once even when the kernel hands the signal to a worker thread."""
+    """The futures as they finish (like as_completed), the waiting thread waking every WAKE_S, so it
+    checks for a Ctrl-C at least that often (a guard: one foreground run of the interrupt test hung
+    until its fake runs ended, cause not found; Linux normally wakes the main thread itself)."""
     pending = set(futures)
     while pending:
         done, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)

@@ -214,11 +214,10 @@ def packing_spec(spec: dict, kinds=KINDS) -> dict:
     parameters are ``genesis.packing_spec``'s)."""
     width, height = specimen_size(spec, kinds)
     m = spec["micro"]
-    lattice = {} if option(spec, "packing") == "random" else {"lattice": option(spec, "packing")}
-    if option(spec, "genesis_friction"):
-        lattice["genesis_friction"] = option(spec, "genesis_friction")
+    lattice = None if option(spec, "packing") == "random" else option(spec, "packing")
     return genesis.packing_spec(width=width, height=height, rmin=m["rmin"], ratio=m["ratio"],
-                                porosity=m["porosity"], seed=int(spec["seed"]), **lattice)
+                                porosity=m["porosity"], seed=int(spec["seed"]), lattice=lattice,
+                                genesis_friction=option(spec, "genesis_friction"))
 
 
 def estimated_disks(spec: dict, kinds=KINDS) -> int:
