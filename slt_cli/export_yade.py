@@ -6,8 +6,9 @@ report's numbers (seeds scatter fc by several percent at smoke).  The script the
 what differs between the scripts slt ran (the spec, the keys, the seed and the packing's disks, exact to
 the bit); the rest of slt's rendered UCS script is kept once, unchanged.  Run without arguments it runs
 itself once per seed (``--seed N``, a child process each, since a YADE scene is one per process), writes
-``final_set_ucs_seed<N>.h5`` beside itself, measures fc and E as the report does
-(``engine/series.py``'s functions, copied in) and prints each seed and the mean next to the report's.
+``final_set_ucs_seed<N>.h5`` beside itself, measures fc and E as the report does (``engine/series.py``'s
+functions, copied in: E's window ends before the first bond break) and prints each seed and the mean
+next to the report's.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ CASES = {{
 }}
 REPORT = {report!r}
 E_WINDOW = {window!r}
+E_WINDOW_MIN = {min_width!r}
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -63,10 +65,12 @@ def _measure(seed):
         status = f.attrs["status"]
         status = status.decode() if isinstance(status, bytes) else str(status)
         s = {{k: np.asarray(f["series/" + k][...]) for k in
-             ("axial_stress", "axial_strain", "lateral_strain", "axial_strain_bulk")}}
+             ("axial_stress", "axial_strain", "lateral_strain", "axial_strain_bulk", "broken_normal",
+              "broken_shear")}}
     if status != "ok":
         return None
-    m = elastic_window(s["axial_stress"], s["axial_strain"], s["lateral_strain"], s["axial_strain_bulk"])
+    m = elastic_window(s["axial_stress"], s["axial_strain"], s["lateral_strain"], s["axial_strain_bulk"],
+                       broken=broken_bonds(s))
     return float(np.max(s["axial_stress"])), m["E"], m["nu"]
 
 
@@ -176,9 +180,10 @@ def yade_script(doc: dict, base: Path | None = None) -> str:
         disks.append(str(n))
     report = report_values(doc, list(runs))
     at = bodies.index("\0SPEC")
-    functions = "\n\n".join(inspect.getsource(f) for f in (series._crossing, series._at, series.elastic_window))
+    functions = "\n\n".join(inspect.getsource(f) for f in (series._crossing, series._at, series.broken_bonds,
+                                                         series.elastic_window))
     block = CASES.format(cases="\n".join(cases), report=report, window=tuple(series.E_WINDOW),
-                         functions=functions)
+                         min_width=series.E_WINDOW_MIN, functions=functions)
     lines = bodies[:at] + [block] + [REPLACED[x[1:]] if x.startswith("\0") else x for x in bodies[at:]]
     s = doc.get("settings", {})
     head = HEADER.format(version=__version__, rock=doc.get("name"), set=fin.get("set"), profile=s.get("profile"),

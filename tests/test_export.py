@@ -115,6 +115,26 @@ def test_yade_script_embeds_every_seeds_packing_exactly_and_the_reports_numbers(
     assert "def elastic_window(" in text and "(mean fc 23.937 MPa, E 8.787 GPa)" in text
 
 
+def test_yade_script_measures_e_and_nu_as_the_parser_does(tmp_path):
+    """The copy of engine/series.py's window inside final_set_yade.py, run on its own (numpy and math
+    only, as under Debian's interpreter), gives the parser's E and nu on a curve whose bonds start to
+    break inside 20-50% of the peak (the window ends before the first break there)."""
+    import math
+    from slt_cli.engine.series import broken_bonds, elastic_window
+    from test_parse import damaged_curve
+    doc, _ = rendered_run(tmp_path)
+    text = export.yade_script(doc)
+    start = text.index("\nE_WINDOW = ")
+    body = text[start:text.index("\nHERE = ", start)] + text[text.index("\ndef _crossing("):text.index("\ndef _measure(")]
+    space = {"np": np, "math": math}
+    exec(body, space)
+    eps, s, bulk, lat, broken = damaged_curve(s_break=0.301)
+    series = {"broken_normal": broken, "broken_shear": np.zeros_like(broken)}
+    ours = elastic_window(s, eps, lat, bulk, broken=broken_bonds(series))
+    theirs = space["elastic_window"](s, eps, lat, bulk, broken=space["broken_bonds"](series))
+    assert theirs == ours and ours["E_window_top"] == pytest.approx(0.3) and ours["nu"] == pytest.approx(0.2)
+
+
 def test_yade_script_refuses_seeds_whose_scripts_differ_beyond_the_seed(tmp_path):
     doc, _ = rendered_run(tmp_path, seeds=(1, 2))
     second = export.final_ucs_runs(doc)[2].parent / "script.py"

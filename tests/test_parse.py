@@ -116,3 +116,70 @@ def test_mohr_coulomb_principal_recovers_c_phi():
     s3 = np.array([0.0, 1e6, 6e6])
     c_fit, phi_fit = mohr_coulomb_principal(s3, 2 * c * k + s3 * k * k)
     assert c_fit == pytest.approx(c) and phi_fit == pytest.approx(phi)
+
+
+def damaged_curve(E=5e9, nu=0.2, fc=30e6, s_break=0.3, E_d=2.5e9, nu_d=1.0, n=401):
+    """A UCS curve elastic (E, nu) up to s_break * fc, where bonds start to break; beyond, the
+    increments soften to E_d and dilate at nu_d (a spalling edge), then a drop after the peak.
+    Platen strain eps, bulk strain 0.9 eps, lateral = -nu * bulk while intact."""
+    s = np.concatenate([np.linspace(0, fc, n), [0.8 * fc, 0.5 * fc]])
+    sb = s_break * fc
+    rise = np.minimum(s, sb) / E + np.maximum(s - sb, 0) / E_d
+    eps = np.concatenate([rise[:n], rise[n - 1] + np.array([1e-4, 2e-4])])
+    bulk = 0.9 * eps
+    lat = -nu * 0.9 * np.minimum(eps, sb / E) - nu_d * 0.9 * np.maximum(eps - sb / E, 0)
+    broken = np.where(s > sb, np.ceil((s - sb) / fc * 100), 0.0)
+    broken[n:] = broken[n - 1] + np.array([5, 10])
+    return eps, s, bulk, lat, broken
+
+
+def test_elastic_window_ends_before_the_first_break():
+    """Independent truth: the curve is elastic below the first break, so E, E_bulk and nu are the
+    elastic constants exactly; the 20-50% window would mix in the damaged part (closed form)."""
+    E, nu, E_d, nu_d, fc = 5e9, 0.2, 2.5e9, 1.0, 30e6
+    sb = 0.301  # between two samples (every fc / 400): the last intact one is at 0.3 fc
+    eps, s, bulk, lat, broken = damaged_curve(E, nu, fc, sb, E_d, nu_d)
+    w = elastic_window(s, eps, lat, bulk, broken=broken)
+    assert w["E_window_top"] == pytest.approx(0.3, abs=1e-12)
+    assert w["E"] == pytest.approx(E, rel=1e-9)
+    assert w["E_bulk"] == pytest.approx(E / 0.9, rel=1e-9)
+    assert w["nu"] == pytest.approx(nu, rel=1e-9)
+    # the old window [0.2, 0.5]: de = (sb - 0.2) fc / E + (0.5 - sb) fc / E_d, nu weighted the same way
+    old = elastic_window(s, eps, lat, bulk)
+    de_el, de_d = (sb - 0.2) * fc / E, (0.5 - sb) * fc / E_d
+    assert old["E"] == pytest.approx(0.3 * fc / (de_el + de_d), rel=1e-9)
+    assert old["nu"] == pytest.approx((nu * de_el + nu_d * de_d) / (de_el + de_d), rel=1e-9)
+    assert old["E_window_top"] == 0.5
+
+
+def test_elastic_window_unbroken_is_todays_window_exactly(tmp_path):
+    """No break before 50% of the peak (or no counts at all): the numbers of the 20-50% window, to the bit."""
+    eps, sig, bulk, lat = ucs_curve()
+    plain = elastic_window(sig, eps, lat, bulk)
+    for broken in (np.zeros_like(sig), np.where(sig >= 0.6 * sig.max(), 3.0, 0.0)):
+        assert elastic_window(sig, eps, lat, bulk, broken=broken) == plain
+    assert plain["E_window_top"] == 0.5 and plain["E"] == pytest.approx(5e9, rel=1e-6)
+    p = write(tmp_path / "r.h5", "ucs", {"axial_strain": eps, "axial_stress": sig, "lateral_strain": lat,
+                                          "axial_strain_bulk": bulk, "broken_normal": np.zeros_like(sig),
+                                          "broken_shear": np.where(sig >= 0.6 * sig.max(), 1.0, 0.0)})
+    m = macro_properties(p)
+    assert all(m[k] == plain[k] for k in ("E", "nu", "E_bulk", "E_window_top"))
+
+
+def test_elastic_window_ignores_breaks_below_it_and_keeps_a_minimum_width(tmp_path):
+    E, nu, fc = 5e9, 0.2, 30e6
+    eps, s, bulk, lat, _ = damaged_curve(E, nu, fc, s_break=0.9)
+    # one stray bond broken at 5% of the peak, none after it until 90%: ignored (below the window)
+    stray = np.where(s > 0.05 * fc, 1.0, 0.0)
+    w = elastic_window(s, eps, lat, bulk, broken=stray)
+    assert w["E_window_top"] == 0.5 and w["E"] == pytest.approx(E, rel=1e-9)
+    # the first break at 22% of the peak: the window keeps its minimum width (20-25%)
+    early = np.where(s > 0.22 * fc, 1.0, 0.0)
+    w = elastic_window(s, eps, lat, bulk, broken=early)
+    assert w["E_window_top"] == pytest.approx(0.25) and w["nu"] == pytest.approx(nu, rel=1e-9)
+    # through the parser: the counts are read from /series (both modes summed)
+    p = write(tmp_path / "r.h5", "ucs", {"axial_strain": eps, "axial_stress": s, "lateral_strain": lat,
+                                          "axial_strain_bulk": bulk, "broken_normal": np.zeros_like(s),
+                                          "broken_shear": np.where(s > 0.4 * fc, 1.0, 0.0)})
+    m = macro_properties(p)
+    assert m["E_window_top"] == pytest.approx(0.4, abs=1e-12) and m["nu"] == pytest.approx(nu, rel=1e-9)

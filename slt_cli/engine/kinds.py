@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import equations as eq
 from ..errors import InputError
-from .series import elastic_window, need
+from .series import broken_bonds, elastic_window, need
 
 PROFILES = ("smoke", "fast", "paper")
 
@@ -151,7 +151,7 @@ def _parse_ucs(res, loading, out):
     stress, strain, lateral = need(res, "axial_stress", "axial_strain", "lateral_strain")
     bulk = res["series"].get("axial_strain_bulk")
     out["fc"] = float(np.max(stress))
-    out.update(elastic_window(stress, strain, lateral, bulk))
+    out.update(elastic_window(stress, strain, lateral, bulk, broken=broken_bonds(res["series"])))
     if out["stop_reason"] == "elastic-range-measured":
         out["fc_is_lower_bound"] = True
 
@@ -222,7 +222,8 @@ KINDS = Registry([
          takes=("sigma_t",), peak_strain_factor=3.0, disc=True),
     Kind("ucs", aspect=1.0, widths=_widths(10e-3, 25e-3),
          strength=_fc_estimate,
-         parse=_parse_ucs, outputs={"fc": ("fc_MPa", MPA), "E": ("E_GPa", GPA), "nu": ("nu", 1.0)},
+         parse=_parse_ucs, outputs={"fc": ("fc_MPa", MPA), "E": ("E_GPa", GPA), "nu": ("nu", 1.0),
+                  "E_window_top": ("E_window_top", 1.0)},  # where E's window ended (fraction of fc)
          summary=_sum_ucs, takes=("fc", "E", "nu"), loading=("elastic_only",)),
     # a shear box deforms in shear (G ~ E / 2.5): its peak "strain" (displacement / width) is larger
     Kind("shear", aspect=1.0, widths=_widths(10e-3, 25e-3),

@@ -2,7 +2,8 @@
 
 ``read_result`` returns the root attributes, the /specimen attributes and the /series arrays;
 ``need`` picks series a parser requires; ``elastic_window`` measures the secant E and nu between two
-fractions of the peak, on the rising branch (stresses interpolated linearly between samples).
+fractions of the peak, on the rising branch (stresses interpolated linearly between samples), ending
+before the first bond break (the rule and why: ``elastic_window``'s docstring).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from ..errors import ParseError
 
 E_WINDOW = (0.2, 0.5)   # fractions of the peak stress between which E and nu are measured
+E_WINDOW_MIN = 0.05     # the narrowest window (fraction of the peak): >= 2 samples at smoke
 
 
 def text(v) -> str:
@@ -95,18 +97,39 @@ def _at(y: np.ndarray, fi: float) -> float:
     return float(y[i] * (1 - t) + y[i + 1] * t)
 
 
-def elastic_window(stress: np.ndarray, strain: np.ndarray, lateral=None, axial_bulk=None,
-                   window=E_WINDOW) -> dict:
-    """Secant E (and nu) between window[0] and window[1] of the peak, on the rising branch."""
+def broken_bonds(series: dict):
+    """Bonds broken by each sample (cumulative, both modes: /series/broken_normal + broken_shear), or
+    None for a file without the counts (then E and nu use the whole E_WINDOW)."""
+    if "broken_normal" not in series or "broken_shear" not in series:
+        return None
+    return np.asarray(series["broken_normal"], dtype=float) + np.asarray(series["broken_shear"], dtype=float)
+
+
+def elastic_window(stress: np.ndarray, strain: np.ndarray, lateral=None, axial_bulk=None, broken=None,
+                   window=E_WINDOW, min_width=E_WINDOW_MIN) -> dict:
+    """Secant E (and nu) on the rising branch, from window[0] of the peak to the lower of window[1] and
+    the crack-initiation stress: the last sample before the first bond break seen above window[0]
+    (``broken``: the cumulative count of broken bonds per sample), but at least min_width above
+    window[0].  Why: one broken bond at smoke size can let an edge fragment spall, and the secant over
+    it counts that as elastic strain (four smoke UCS runs gave nu 0.67-1.05 instead of 0.17-0.20).
+    Breaks below window[0] are ignored: no window above them avoids their effect.  Without breaks in
+    the window (or without ``broken``) the window is window[0]-window[1] exactly.  ``E_window_top``
+    is the upper end used, as a fraction of the peak."""
     ipk = int(np.argmax(stress))
     peak = float(stress[ipk])
     rising = stress[: ipk + 1]
     lo = _crossing(rising, window[0] * peak)
-    hi = _crossing(rising, window[1] * peak)
-    out = {"E": math.nan, "nu": math.nan, "E_bulk": math.nan}
+    top = window[1]
+    if broken is not None and not math.isnan(lo):
+        b = np.asarray(broken, dtype=float)[: ipk + 1]
+        first = np.nonzero(b > b[int(math.floor(lo))])[0]  # samples after a break above window[0]
+        if len(first) and rising[first[0] - 1] < window[1] * peak:
+            top = max(window[0] + min_width, float(rising[first[0] - 1]) / peak)
+    hi = _crossing(rising, top * peak)
+    out = {"E": math.nan, "nu": math.nan, "E_bulk": math.nan, "E_window_top": top}
     if math.isnan(lo) or math.isnan(hi) or hi <= lo:
         return out
-    ds = (window[1] - window[0]) * peak
+    ds = (top - window[0]) * peak
     de = _at(strain, hi) - _at(strain, lo)
     if de > 0:
         out["E"] = ds / de
