@@ -173,11 +173,19 @@ def test_elastic_window_ignores_breaks_below_it_and_keeps_a_minimum_width(tmp_pa
     stray = np.where(s > 0.05 * fc, 1.0, 0.0)
     w = elastic_window(s, eps, lat, bulk, broken=stray)
     assert w["E_window_top"] == 0.5 and w["E"] == pytest.approx(E, rel=1e-9)
-    # the first break at 22% of the peak: the window keeps its minimum width (20-25%)
-    early = np.where(s > 0.22 * fc, 1.0, 0.0)
-    w = elastic_window(s, eps, lat, bulk, broken=early)
-    assert w["E_window_top"] == pytest.approx(0.25) and w["nu"] == pytest.approx(nu, rel=1e-9)
+    # the first break at 22.1% of the peak: the window moves down to keep 5% (17-22%), still elastic
+    eps, s, bulk, lat, broken = damaged_curve(E, nu, fc, s_break=0.221)
+    w = elastic_window(s, eps, lat, bulk, broken=broken)
+    assert w["E_window_top"] == pytest.approx(0.22, abs=1e-12)
+    assert w["E"] == pytest.approx(E, rel=1e-9) and w["nu"] == pytest.approx(nu, rel=1e-9)
+    # a break seen above 20% whose last intact sample is below 15% (coarse samples): no clean window
+    # above the seating toe (10%), so the whole 20-50% window is kept
+    sig = np.array([0, 0.12, 0.3, 0.6, 1.0, 0.7]) * fc
+    eps = sig / E
+    coarse = np.array([0, 0, 1, 2, 5, 9.0])
+    assert elastic_window(sig, eps, broken=coarse) == elastic_window(sig, eps)
     # through the parser: the counts are read from /series (both modes summed)
+    eps, s, bulk, lat, _ = damaged_curve(E, nu, fc, s_break=0.9)
     p = write(tmp_path / "r.h5", "ucs", {"axial_strain": eps, "axial_stress": s, "lateral_strain": lat,
                                           "axial_strain_bulk": bulk, "broken_normal": np.zeros_like(s),
                                           "broken_shear": np.where(s > 0.4 * fc, 1.0, 0.0)})

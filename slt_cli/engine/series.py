@@ -107,29 +107,35 @@ def broken_bonds(series: dict):
 
 def elastic_window(stress: np.ndarray, strain: np.ndarray, lateral=None, axial_bulk=None, broken=None,
                    window=E_WINDOW, min_width=E_WINDOW_MIN) -> dict:
-    """Secant E (and nu) on the rising branch, from window[0] of the peak to the lower of window[1] and
-    the crack-initiation stress: the last sample before the first bond break seen above window[0]
-    (``broken``: the cumulative count of broken bonds per sample), but at least min_width above
-    window[0].  Why: one broken bond at smoke size can let an edge fragment spall, and the secant over
-    it counts that as elastic strain (four smoke UCS runs gave nu 0.67-1.05 instead of 0.17-0.20).
-    Breaks below window[0] are ignored: no window above them avoids their effect.  Without breaks in
-    the window (or without ``broken``) the window is window[0]-window[1] exactly.  ``E_window_top``
-    is the upper end used, as a fraction of the peak."""
+    """Secant E (and nu) on the rising branch, between window[0] and window[1] of the peak, ended
+    before bond breakage: with ``broken`` (cumulative broken bonds per sample) the upper end is the
+    crack-initiation stress when that is lower, i.e. the last sample before the first bond break seen
+    above window[0]; the lower end then moves down to keep min_width (the window does not shrink to
+    nothing), but not below window[0] / 2 (the seating toe): then the whole window is kept.  Breaks
+    below window[0] are ignored: no window above them avoids their effect.  Why: one broken bond can
+    let an edge fragment of a smoke specimen spall, and the secant over it counted that as elastic
+    (four smoke UCS runs: nu 0.67-1.05 instead of 0.17-0.20).  Without a break in the window (or
+    without ``broken``) the window is window[0]-window[1] exactly.  ``E_window_top``: its upper end
+    as a fraction of the peak."""
     ipk = int(np.argmax(stress))
     peak = float(stress[ipk])
     rising = stress[: ipk + 1]
-    lo = _crossing(rising, window[0] * peak)
-    top = window[1]
+    bottom, top = window
+    lo = _crossing(rising, bottom * peak)
     if broken is not None and not math.isnan(lo):
         b = np.asarray(broken, dtype=float)[: ipk + 1]
         first = np.nonzero(b > b[int(math.floor(lo))])[0]  # samples after a break above window[0]
         if len(first) and rising[first[0] - 1] < window[1] * peak:
-            top = max(window[0] + min_width, float(rising[first[0] - 1]) / peak)
+            top = float(rising[first[0] - 1]) / peak
+            bottom = min(window[0], top - min_width)
+            if bottom < window[0] / 2:
+                bottom, top = window
+            lo = _crossing(rising, bottom * peak)
     hi = _crossing(rising, top * peak)
     out = {"E": math.nan, "nu": math.nan, "E_bulk": math.nan, "E_window_top": top}
     if math.isnan(lo) or math.isnan(hi) or hi <= lo:
         return out
-    ds = (top - window[0]) * peak
+    ds = (top - bottom) * peak
     de = _at(strain, hi) - _at(strain, lo)
     if de > 0:
         out["E"] = ds / de
