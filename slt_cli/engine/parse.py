@@ -4,12 +4,18 @@ Definitions (they are the ones reported everywhere in slt):
 - tension: sigma_t = peak axial stress (grip force / (width * t)).
 - brazilian: sigma_t = 2 F_peak / (pi D t) (equations.brazilian_stress), F the mean platen force, D the
   disc diameter.
-- ucs: fc = peak axial stress; E = secant modulus between 20% and 50% of the peak on the rising
-  branch (stresses interpolated linearly between samples), on the platen strain, as PFC papers
-  measure it; nu = -d(lateral strain)/d(axial strain) over the same window, both from the
-  homogeneous strain of all disks (``axial_strain_bulk``; the platen strain contains the disk-platen
-  contact compliance, which would bias nu).  Elastic-only runs (stopped at first damage) use 20%-50%
-  of the largest stress reached.  ``E_bulk`` is E on the bulk strain.
+- ucs: fc = peak axial stress; E = secant modulus on the rising branch (stresses interpolated
+  linearly between samples), on the platen strain, as PFC papers measure it, from 20% of the peak to
+  the lower of 50% of the peak and the crack-initiation stress: the last sample before the first bond
+  break seen above 20% (/series/broken_normal + broken_shear), the window at least 5% of the peak
+  wide; nu = -d(lateral strain)/d(axial strain) over the same window, both from the homogeneous
+  strain of all disks (``axial_strain_bulk``; the platen strain contains the disk-platen contact
+  compliance, which would bias nu).  Why the window ends at the first break: one broken bond can let
+  an edge fragment of a smoke specimen spall, which the secant counted as elastic (nu 0.67-1.05 for
+  0.17-0.20; engine/series.py ``elastic_window``; measured effect in docs/cbm-on-yade.md, "Elastic
+  window").  ``E_window_top`` = the window's upper end (fraction of the peak).  Elastic-only runs
+  (stopped at first damage) use the largest stress reached as the peak.  ``E_bulk`` is E on the bulk
+  strain.
 - shear: tau_peak = peak shear stress; normal_stress = the pressure platen's target (loading.normal_stress);
   normal_stress_at_peak = the measured one; normal_stress_mean = its mean up to the peak.
 - biaxial: peak_deviator = max(sigma1 - confining); sigma1_peak at that sample; confining = target;
