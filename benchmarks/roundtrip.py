@@ -1,8 +1,12 @@
-"""Round trip: a rock whose lab values slt simulated itself (known micro-parameters, one packing seed),
-calibrated back on other seeds.  Every property should come back within the tolerance.
+"""Round trip: a rock whose lab values slt simulated itself (known micro-parameters, packing seeds other
+than the calibration's), calibrated back.  Every property should come back within the tolerance.
 
     .venv/bin/python benchmarks/roundtrip.py --micro sigma_cn=40,tau_cs=28,kk=1.6,E_c=20,mu=0.6 \\
         --seed 7 --profile smoke --out /tmp/rt [--confining 1,6] [-- extra slt calibrate options]
+
+``--seed 7,8,9`` takes each lab value as the mean over those specimens, as a lab averages its specimens:
+one smoke specimen scatters by ~10 % in fc and sigma_t, and a lab set from one specimen can be a combination
+(e.g. its 1 MPa peak against its UCS) that the model's mean on other seeds does not have.
 
 Stresses in MPa, E_c in GPa, rmin in mm (as in the YAML).  Prints the calibration's summary and the
 micro-parameters found against the truth.
@@ -32,8 +36,14 @@ def parse_micro(text: str) -> dict:
     return micro
 
 
-def simulated_lab(micro: dict, seed: int, profile: str, out, confinings=(1e6, 6e6), timeout=None) -> dict:
-    """The lab values (SI) the engine gives for ``micro`` on packing ``seed``."""
+def simulated_lab(micro: dict, seed, profile: str, out, confinings=(1e6, 6e6), timeout=None) -> dict:
+    """The lab values (SI) the engine gives for ``micro`` on packing ``seed`` (or the mean over several)."""
+    if not isinstance(seed, int):
+        labs = [simulated_lab(micro, s, profile, out, confinings, timeout) for s in seed]
+        mean = {k: sum(x[k] for x in labs) / len(labs) for k in ("sigma_t", "fc", "E", "nu")}
+        mean["triaxial"] = [{"confining": t["confining"], "peak": sum(x["triaxial"][i]["peak"] for x in labs)
+                             / len(labs)} for i, t in enumerate(labs[0]["triaxial"])]
+        return mean
     lab: dict = {"triaxial": []}
     m = {k: micro[k] for k in DEFAULT}
     if micro.get("bond_range"):
@@ -70,7 +80,8 @@ def rock_yaml(name: str, micro: dict, lab: dict, path: Path, **options) -> Path:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--micro", default="")
-    ap.add_argument("--seed", type=int, default=7, help="the rock's packing seed (the calibration's are others)")
+    ap.add_argument("--seed", default="7", help="the rock's packing seed, or seeds (comma-separated: the lab "
+                    "values are their mean); the calibration's are others")
     ap.add_argument("--profile", default="smoke")
     ap.add_argument("--confining", default="1,6", help="MPa, comma-separated; empty for none")
     ap.add_argument("--out", type=Path, required=True)
@@ -78,7 +89,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     micro = parse_micro(a.micro)
     conf = [float(c) * 1e6 for c in a.confining.split(",") if c.strip()]
-    lab = simulated_lab(micro, a.seed, a.profile, a.out, conf)
+    seeds = [int(x) for x in a.seed.split(",")]
+    lab = simulated_lab(micro, seeds[0] if len(seeds) == 1 else seeds, a.profile, a.out, conf)
     f = rock_yaml(f"roundtrip seed {a.seed}", micro, lab, a.out / "rock.yaml", profile=a.profile,
                   bond_range=micro.get("bond_range", 0.0))
     from click.testing import CliRunner

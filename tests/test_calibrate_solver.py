@@ -325,3 +325,39 @@ def test_the_secant_update_fits_only_the_levers_that_move_a_target():
         assert s.J[row["E"], col[lever]] == 0.0 and s.J[row["nu"], col[lever]] == 0.0, lever
     assert s.J[row["fc"], col["E_c"]] == 0.0 and s.J[row["triaxial@6MPa"], col["E_c"]] == 0.0
     assert s.J[row["fc"], col["sigma_cn"]] > 0.5 and s.J[row["E"], col["kk"]] < -0.2
+
+
+def _two_target_solver(sigma_t_error, scatter, seeds=(1, 2)):
+    # fc and sigma_t move only together (one lever, slope 1): the best compromise splits the ln error
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}
+    tg = targets(lab, ("fc", "sigma_t"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=False, kk_free=False)
+    s = Solver(tg, act, np.zeros((2, len(act))), 0.1)
+    s.J0[:, 0] = 1.0
+    s.J = s.J0.copy()
+    vals = {"fc": 64e6, "sigma_t": 6e6 * (1 + sigma_t_error)}
+    per = {1: {k: v * (1 + scatter) for k, v in vals.items()}, 2: {k: v * (1 - scatter) for k, v in vals.items()}}
+    base = Point("base", start, to_x(start, act), vals, seeds=seeds, per_seed={k: per[k] for k in seeds})
+    s.add(base)
+    return s, base
+
+
+@pytest.mark.parametrize("sigma_t_error, scatter, given_up", [
+    (0.30, 0.10, False),   # each left ~14 % off: within the tolerance plus twice smoke's 10 % seed scatter
+    (0.30, 0.0, True),     # the same without scatter: beyond the tolerance, given up as before
+    (1.00, 0.10, True),    # each ~41 % off: beyond any scatter
+])
+def test_a_target_is_given_up_only_beyond_the_measured_seed_scatter(sigma_t_error, scatter, given_up):
+    s, base = _two_target_solver(sigma_t_error, scatter)
+    assert s.seed_scatter() == pytest.approx([math.log(1 + scatter)] * 2)
+    given = s._give_up(base, s.residuals(base))
+    assert ("sigma_t" in given) is given_up and "fc" not in given
+
+
+def test_nothing_is_given_up_for_good_before_the_seed_scatter_is_measured():
+    s, base = _two_target_solver(1.0, 0.0, seeds=(1,))
+    assert s.seed_scatter() is None
+    assert "sigma_t" in s.analyse(base).given_up and s.sticky == {}
+    s, base = _two_target_solver(1.0, 0.0)
+    assert "sigma_t" in s.analyse(base).given_up and "sigma_t" in s.sticky

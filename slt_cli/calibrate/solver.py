@@ -8,9 +8,10 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      offsets measured on the sets run on every seed, ``seed_offsets``);
   2. reach analysis: the bounded least-squares problem over the levers' ranges, as far as the runs support
      a linear model (``REACH`` lever steps beyond the values simulated so far: the model's responses
-     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together.  When some
-     cannot, the lowest-priority one among those that miss is given up (weight ``W_GIVEN_UP``) and the
-     analysis repeats; a target given up with every lever free stays given up.  With ``bond_range: auto``
+     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together (within the
+     tolerance plus the measured seed scatter, ``give_up_at``).  When some cannot, the lowest-priority one among those that miss is given up
+     (weight ``W_GIVEN_UP``) and the analysis repeats; a target given up with every lever free stays given
+     up once the scatter is measured.  With ``bond_range: auto``
      a frozen bond range is freed only when sigma_t or fc is given up with it held at 0 (``loop.make_solver``
      starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
@@ -52,6 +53,13 @@ PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secan
 SECONDARY_SCALE = 0.5
 SECONDARY_AIM = 0.5
 STEP_AIM = 0.7       # a step while a kept target misses: every kept one aimed within 70 % of the tolerance
+# Under seed scatter the reach analysis misjudges: its linear model is fitted on scattered runs (round trips
+# at smoke gave sigma_t up at a predicted +12 % to +17 % although the rock came from the model).  A target is
+# given up only when predicted to miss by more than the tolerance plus GIVE_UP_AT times the measured seed
+# scatter (``give_up_at``), and for good only once that scatter is measured (a set run on every seed).
+# Monte Carlo of the loop on synthetic rocks with smoke's set-to-set scatter (benchmarks/loop_scatter.py,
+# 300 calibrations): 26 % -> 30 % met every target; without scatter nothing changes.
+GIVE_UP_AT = 2.0
 
 
 @dataclass
@@ -267,12 +275,12 @@ class Solver:
             self.frozen.discard("bond_range")
             self.events.append(freed)
             given = self._give_up(base, r)
-        # A target given up with every lever free stays given up: the reach is a linear model extrapolated
-        # beyond the runs, and winning the target back costs an iteration aimed at it (the sandstone at
-        # smoke: sigma_t "reachable" at gamma 0.27, the step to gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
+        # A target given up with every lever free, once the seed scatter is measured, stays given up: the
+        # reach is a linear model extrapolated beyond the runs, and winning the target back costs an iteration
+        # aimed at it (the sandstone at smoke: sigma_t "reachable" at gamma 0.27, the step to gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
         for k, why in self.sticky.items():
             given.setdefault(k, why)
-        if not self.frozen:
+        if not self.frozen and self.seed_scatter() is not None:
             self.sticky.update(given)
         dx = self._solve(base.x, r, self.weights(given), False, self._free())
         pred = r + self.J @ dx
@@ -280,11 +288,12 @@ class Solver:
                                 if not math.isnan(pred[i])}, freed)
 
     def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0,
-                    aim: float = 0.9):  # aim: the share of the tolerance a full-weight target is aimed within
+                    aim: float = 0.9, miss_at: float | None = None):
+        # aim: the share of the tolerance a full-weight target is aimed within
         """Least squares aims every residual at 0; a target with full weight that it leaves beyond the
         tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims at
         a compromise with all of them inside the tolerance when the linear model has one.
-        Returns (dx, predicted, indices still beyond the tolerance)."""
+        Returns (dx, predicted, indices still beyond the tolerance, or beyond ``miss_at`` (ln) when given)."""
         w = w.copy()
         for _ in range(COMPROMISE_ROUNDS):
             dx = self._solve(x0, r, w, trust, self._free(), scale)
@@ -294,13 +303,33 @@ class Solver:
             if not miss:
                 break
             w[miss] *= 2.0
+        lim = np.broadcast_to(self.tol_r if miss_at is None else miss_at, (len(self.targets),))
         miss = [i for i in range(len(self.targets))
-                if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > self.tol_r]
+                if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > lim[i]]
         return dx, pred, miss
+
+    def seed_scatter(self) -> np.ndarray | None:
+        """Per target, a one-seed value's typical ln distance from its mean over the seeds (the rms of the
+        sets run on every seed); None before any set was."""
+        rows = [[math.log(p.per_seed[p.seeds[0]][t.name] / p.values[t.name])
+                 if p.values.get(t.name) and p.per_seed.get(p.seeds[0], {}).get(t.name) else math.nan
+                 for t in self.targets] for p in self.points if not p.failed and len(p.seeds) > 1]
+        if not rows:
+            return None
+        a = np.array(rows)
+        n = np.sum(~np.isnan(a), axis=0)
+        return np.where(n > 0, np.sqrt(np.nansum(a ** 2, axis=0) / np.maximum(n, 1)), 0.0)
+
+    def give_up_at(self):
+        """The ln miss beyond which a target counts as out of reach: the tolerance plus GIVE_UP_AT times the
+        seed scatter measured so far (none before a set ran on every seed)."""
+        sc = self.seed_scatter()
+        return self.tol_r if sc is None else self.tol_r + GIVE_UP_AT * sc
 
     def _give_up(self, base: Point, r: np.ndarray) -> dict:
         """Lexicographic reach: in priority order, a target is kept when it and every target kept before it
-        can be met together (a compromise within the reach); otherwise it is given up."""
+        can be met together (a compromise within the reach, each within ``give_up_at``: the margin for a
+        linear model fitted on scattered runs); otherwise it is given up."""
         given: dict = {}
         kept: list[int] = []
         for i, t in enumerate(self.targets):
@@ -309,7 +338,7 @@ class Solver:
                 continue
             w = np.zeros(len(self.targets))
             w[kept + [i]] = 1.0
-            _, pred, miss = self._compromise(base.x, r, w, False)
+            _, pred, miss = self._compromise(base.x, r, w, False, miss_at=self.give_up_at())
             if not miss:
                 kept.append(i)
                 continue
