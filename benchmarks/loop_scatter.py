@@ -7,8 +7,8 @@ The rocks are tests/test_calibrate_solver.py's model (the paper's equation forms
 the Jacobian's seed) with a seed scatter that changes from set to set, as measured at smoke: seed 2 / seed 1
 gave fc -14 % to +24 % and sigma_t -23 % to +26 % over four sets of one calibration.  Each value of a run is
 the model's times exp(SD * z), z drawn from the hash of (rep, seed, property, micro set): the same set on
-the same seed gives the same value (a finished run is reused), another set or seed a new draw; the biaxial
-specimen's seed 2 is steadily weaker (the four sets: -9 % to -11 % at 1 MPa).  The lab values are one
+the same seed gives the same value (a finished run is reused), another set or seed a new draw; SD is the
+scatter measured at smoke (below).  The lab values are one
 specimen's (seed 7), as in benchmarks/roundtrip.py.  Prints the share of calibrations that met every
 target, the runs used and the worst error's median and 90th percentile.
 """
@@ -29,8 +29,11 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import test_calibrate_solver as T  # noqa: E402
 
-SD = {"sigma_t": 0.10, "fc": 0.10, "E": 0.03, "nu": 0.07, "tx": 0.04}   # one seed's ln scatter
-BIAXIAL_OFFSET = {2: (-0.10, -0.04)}                                     # seed -> ln offset at 1, 6 MPa
+# one seed's ln scatter at smoke, measured: 31 sets run on seeds 1 and 2 in 20 smoke calibrations (sandstone,
+# round trips; 2026-12-15): sd of ln(seed 2 / seed 1) / sqrt 2 -> sigma_t 0.138, fc 0.091, E 0.015, nu 0.051,
+# the 1 and 6 MPa peaks 0.080 and 0.063; mean ln(seed 2 / seed 1) -0.04, +0.02, -0.04, +0.04, -0.06, -0.03
+SD = {"sigma_t": 0.138, "fc": 0.091, "E": 0.015, "nu": 0.051, "tx1": 0.080, "tx6": 0.063}
+BIAXIAL_OFFSET = {2: (-0.06, -0.03)}                                     # seed -> ln offset at 1, 6 MPa
 ROCKS = [T.TRUTH,
          {**T.TRUTH, "sigma_cn": 25e6, "tau_cs": 30e6, "kk": 3.0, "E_c": 8e9, "mu": 0.6},
          {**T.TRUTH, "sigma_cn": 60e6, "tau_cs": 150e6, "kk": 1.6, "E_c": 30e9, "mu": 2.5},
@@ -57,7 +60,7 @@ class Scattered(T.Model):
 
         def tx(s3):
             low = s3 < 3e6
-            return (self.bx * fc0 + s3 * n_phi) * math.exp((off[0] if low else off[1]) + SD["tx"] * (z1 if low else z6))
+            return (self.bx * fc0 + s3 * n_phi) * math.exp(off[0] + SD["tx1"] * z1 if low else off[1] + SD["tx6"] * z6)
         out["tx"] = tx
         return out
 

@@ -361,3 +361,22 @@ def test_nothing_is_given_up_for_good_before_the_seed_scatter_is_measured():
     assert "sigma_t" in s.analyse(base).given_up and s.sticky == {}
     s, base = _two_target_solver(1.0, 0.0)
     assert "sigma_t" in s.analyse(base).given_up and "sigma_t" in s.sticky
+
+
+def test_a_miss_within_the_seeds_spread_says_so():
+    from types import SimpleNamespace as NS
+
+    from slt_cli.calibrate.summary import targets_table
+    lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}
+    tg = targets(lab, ("E", "fc", "sigma_t"))
+    # fc +12 % with the seeds 64.0 and 79.4 MPa (spread ±10.7 %): beyond 10 % by less than the spread;
+    # sigma_t +30 % with seeds 1 % apart: a plain miss
+    fin = Point("iter3", {}, np.zeros(1), {"E": 9e9, "fc": 71.7e6, "sigma_t": 7.8e6}, seeds=(1, 2),
+                spread={"E": 0.0, "fc": 7.7e6, "sigma_t": 0.039e6})
+    v = NS(s=NS(tolerance=0.1), solver=NS(targets=tg, given_up={}), names=["E", "fc", "sigma_t"])
+    res = NS(final=fin, stop_reason="run budget (30) reached")
+    out = targets_table(v, res, None)
+    assert out["E"]["met"] and out["E"]["why"] == "within ±10%"
+    assert out["fc"]["why"].startswith("missed by +12%, less beyond the tolerance than its seeds' spread (±10.7%")
+    assert out["fc"]["why"].endswith("; run budget (30) reached")
+    assert out["sigma_t"]["why"] == "missed by +30%: run budget (30) reached"

@@ -34,7 +34,8 @@ def fc_over_sigma_t(v, best) -> dict | None:
             "measured_range": [min(vals), max(vals)], "reach": list(reach) if reach else None, "text": text}
 
 
-def _why(t, err, met, v, res, diag) -> str:
+def _why(t, err, met, v, res, diag, spread=None) -> str:
+    """``spread``: the final set's half range over its seeds, relative to its mean."""
     tol = v.s.tolerance
     if err is None:
         return "not simulated (a run failed; see failures)"
@@ -44,6 +45,11 @@ def _why(t, err, met, v, res, diag) -> str:
     if given:
         extra = f"; {diag['text']}" if diag and t.kind in ("sigma_t", "fc") else ""
         return f"out of reach, given up (priority {', '.join(v.names)}): {given}{extra}"
+    if spread and abs(err) - tol <= spread:
+        # the miss is smaller than the seeds' scatter: the mean is not known to within the miss
+        seeds = ", ".join(map(str, res.final.seeds))
+        return (f"missed by {_pct(err)}, less beyond the tolerance than its seeds' spread (±{spread * 100:.1f}% "
+                f"over seeds {seeds}): more seeds (options.seeds) or a larger profile decide it; {res.stop_reason}")
     return f"missed by {_pct(err)}: {res.stop_reason}"
 
 
@@ -54,9 +60,11 @@ def targets_table(v, res, diag) -> dict:
         sim = fin.values.get(t.name) if fin is not None else None
         err = None if sim is None else t.error(sim)
         met = err is not None and abs(err) <= v.s.tolerance
+        spread = None if fin is None else fin.spread.get(t.name)
+        rel = spread / abs(sim) if spread and sim else None
         out[t.name] = {"kind": t.kind, "lab": t.lab, "simulated": sim, "error": err, "met": met,
-                       "spread": None if fin is None else fin.spread.get(t.name),
-                       "given_up": t.name in v.solver.given_up, "why": _why(t, err, met, v, res, diag)}
+                       "spread": spread, "given_up": t.name in v.solver.given_up,
+                       "why": _why(t, err, met, v, res, diag, rel)}
     return out
 
 
