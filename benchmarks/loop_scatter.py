@@ -8,7 +8,8 @@ the Jacobian's seed) with a seed scatter that changes from set to set, as measur
 gave fc -14 % to +24 % and sigma_t -23 % to +26 % over four sets of one calibration.  Each value of a run is
 the model's times exp(SD * z), z drawn from the hash of (rep, seed, property, micro set): the same set on
 the same seed gives the same value (a finished run is reused), another set or seed a new draw; SD is the
-scatter measured at smoke (below).  The lab values are one
+scatter measured at smoke (engine.scenes.SEED_SCATTER).  ``--rock sandstone`` calibrates the test suite's
+sandstone-like rock instead (fc/sigma_t out of reach, bond range auto), scored on every target but sigma_t.  The lab values are one
 specimen's (seed 7), as in benchmarks/roundtrip.py.  Prints the share of calibrations that met every
 target, the runs used and the worst error's median and 90th percentile.
 """
@@ -29,11 +30,13 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import test_calibrate_solver as T  # noqa: E402
 
-# one seed's ln scatter at smoke, measured: 31 sets run on seeds 1 and 2 in 20 smoke calibrations (sandstone,
-# round trips; 2026-12-15): sd of ln(seed 2 / seed 1) / sqrt 2 -> sigma_t 0.138, fc 0.091, E 0.015, nu 0.051,
-# the 1 and 6 MPa peaks 0.080 and 0.063; mean ln(seed 2 / seed 1) -0.04, +0.02, -0.04, +0.04, -0.06, -0.03
-SD = {"sigma_t": 0.138, "fc": 0.091, "E": 0.015, "nu": 0.051, "tx1": 0.080, "tx6": 0.063}
-BIAXIAL_OFFSET = {2: (-0.06, -0.03)}                                     # seed -> ln offset at 1, 6 MPa
+from slt_cli.calibrate import loop  # noqa: E402
+from slt_cli.engine.scenes import SEED_SCATTER  # noqa: E402
+
+# one seed's ln scatter at smoke as measured (engine.scenes.SEED_SCATTER); the measured mean ln(seed 2 /
+# seed 1) of the peaks at 1 and 6 MPa (-0.06, -0.03) as a steady offset of seed 2's biaxial specimen
+SD = SEED_SCATTER["smoke"]
+BIAXIAL_OFFSET = {2: (-0.06, -0.03)}
 ROCKS = [T.TRUTH,
          {**T.TRUTH, "sigma_cn": 25e6, "tau_cs": 30e6, "kk": 3.0, "E_c": 8e9, "mu": 0.6},
          {**T.TRUTH, "sigma_cn": 60e6, "tau_cs": 150e6, "kk": 1.6, "E_c": 30e9, "mu": 2.5},
@@ -60,7 +63,8 @@ class Scattered(T.Model):
 
         def tx(s3):
             low = s3 < 3e6
-            return (self.bx * fc0 + s3 * n_phi) * math.exp(off[0] + SD["tx1"] * z1 if low else off[1] + SD["tx6"] * z6)
+            return (self.bx * fc0 + s3 * n_phi) * math.exp(off[0] + SD["triaxial"] * z1 if low
+                                                          else off[1] + SD["triaxial"] * z6)
         out["tx"] = tx
         return out
 
@@ -68,15 +72,27 @@ class Scattered(T.Model):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reps", type=int, default=60, help="scatter draws per rock")
+    ap.add_argument("--rock", choices=("roundtrips", "sandstone"), default="roundtrips")
+    ap.add_argument("--no-prior", action="store_true", help="the solver not told the profile's scatter")
     a = ap.parse_args(argv)
+    if not a.no_prior:  # as verify.py: the solver starts from the profile's expected scatter
+        make = loop.make_solver
+        T.make_solver = lambda *args, **kw: make(*args, **kw, scatter=SD)
     met, runs, worst = [], [], []
-    for truth in ROCKS:
-        for rep in range(a.reps):
+    for truth in ROCKS if a.rock == "roundtrips" else [None]:
+        for rep in range(a.reps if truth else 5 * a.reps):
             model = Scattered(rep)
-            solver, res = T.calibrate(model, model.lab(truth, seed=7), tolerance=0.10)
-            met.append(res.converged)
+            if truth:
+                solver, res = T.calibrate(model, model.lab(truth, seed=7), tolerance=0.10)
+                met.append(res.converged)
+            else:
+                model.k_b = T._sandstone_like()[0].k_b
+                solver, res = T.calibrate(model, T._sandstone_like()[1], bond_range="auto")
+                met.append(all(abs(t.error(res.final.values[t.name])) <= 0.1 for t in solver.targets
+                               if t.name != "sigma_t"))  # the issue's acceptance: all but sigma_t
             runs.append(res.runs)
-            errs = [abs(t.error(res.final.values[t.name])) for t in solver.targets] if res.final else [math.inf]
+            errs = [abs(t.error(res.final.values[t.name])) for t in solver.targets
+                    if truth or t.name != "sigma_t"] if res.final else [math.inf]
             worst.append(max(errs))
     print(f"met every target: {sum(met)}/{len(met)} ({np.mean(met):.0%}); runs mean {np.mean(runs):.1f}; "
           f"worst error median {np.median(worst):.3f}, 90th percentile {np.percentile(worst, 90):.3f}")

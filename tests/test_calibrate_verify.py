@@ -39,7 +39,10 @@ def synthetic_yaml(tmp_path, truth=None, **options) -> str:
 
 
 @pytest.fixture
-def fake(fake_yade):  # noqa: F811
+def fake(fake_yade, monkeypatch):  # noqa: F811
+    # the fake's laws have no seed scatter: the calibration must not expect smoke's (engine.scenes)
+    from slt_cli.engine import scenes
+    monkeypatch.setitem(scenes.SEED_SCATTER, "smoke", {})
     return fake_yade
 
 

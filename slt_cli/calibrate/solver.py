@@ -5,16 +5,17 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
 
   1. base = the best point so far (``rank``; a target not simulated at a point is predicted from the
      nearest point that has it, through the Jacobian; a set run on the first seed only carries the seed
-     offsets measured on the sets run on every seed, ``seed_offsets``);
+     offsets measured on the sets run on every seed, ``seed_offsets``; ``scatter.py``);
   2. reach analysis: the bounded least-squares problem over the levers' ranges, as far as the runs support
      a linear model (``REACH`` lever steps beyond the values simulated so far: the model's responses
-     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together (within the
-     tolerance plus the measured seed scatter, ``give_up_at``).  When some cannot, the lowest-priority one among those that miss is given up
-     (weight ``W_GIVEN_UP``) and the analysis repeats; a target given up with every lever free stays given
-     up once the scatter is measured.  With ``bond_range: auto``
-     a frozen bond range is freed only when sigma_t or fc is given up with it held at 0 (``loop.make_solver``
-     starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
-  3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
+     saturate, e.g. fc in tau_cs/sigma_cn above ~2), says which targets can be met together (each within
+     the tolerance plus twice the measured seed scatter, ``give_up_at``).  When some cannot, the
+     lowest-priority one among those that miss is given up (weight ``W_GIVEN_UP``) and the analysis
+     repeats; given up with every lever free once the scatter is measured, it stays given up.  With
+     ``bond_range: auto`` a frozen bond range is freed only when sigma_t or fc is given up with it held at
+     0 (``loop.make_solver`` starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
+  3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), from the base's
+     errors averaged with the other sets' where the runs scatter (``scatter.smoothed``), plus a small
      Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
      base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
      ``W_GIVEN_UP`` while the kept ones are aimed within ``SECONDARY_AIM`` of the tolerance (the secondary
@@ -38,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import lsq_linear
 
+from . import scatter
 from .levers import Lever, Target, clip_jacobian, moves
 
 W_GIVEN_UP = 0.3     # weight of a given-up target once the kept ones are met: spare levers reduce its error
@@ -53,12 +55,10 @@ PRIOR = 0.25         # weight of the SLT-seeded Jacobian against the runs' secan
 SECONDARY_SCALE = 0.5
 SECONDARY_AIM = 0.5
 STEP_AIM = 0.7       # a step while a kept target misses: every kept one aimed within 70 % of the tolerance
-# Under seed scatter the reach analysis misjudges: its linear model is fitted on scattered runs (round trips
-# at smoke gave sigma_t up at a predicted +12 % to +17 % although the rock came from the model).  A target is
-# given up only when predicted to miss by more than the tolerance plus GIVE_UP_AT times the measured seed
-# scatter (``give_up_at``), and for good only once that scatter is measured (a set run on every seed).
-# Monte Carlo of the loop on synthetic rocks with smoke's set-to-set scatter (benchmarks/loop_scatter.py,
-# 300 calibrations): 26 % -> 30 % met every target; without scatter nothing changes.
+# The reach analysis's linear model is fitted on scattered runs (smoke round trips gave sigma_t up at a
+# predicted +12 % to +17 % although the rock came from the model): a target is given up only when predicted
+# to miss by more than the tolerance plus GIVE_UP_AT times the measured seed scatter (``give_up_at``), and
+# for good only once that scatter is measured.  benchmarks/loop_scatter.py: round trips 16 % -> 19 % met.
 GIVE_UP_AT = 2.0
 
 
@@ -102,8 +102,9 @@ class Stop:
 
 class Solver:
     def __init__(self, tgts: list[Target], active: list[Lever], J0: np.ndarray, tolerance: float,
-                 frozen: set[str] | None = None):
+                 frozen: set[str] | None = None, prior_scatter: dict | None = None):
         self.targets, self.levers = tgts, active
+        self.prior_scatter = prior_scatter  # target kind -> one seed's ln scatter expected of the profile
         self.J0 = np.array(J0, dtype=float)  # the SLT-seeded prior
         self.J = self.J0.copy()
         self.tol = tolerance
@@ -162,18 +163,12 @@ class Solver:
 
     # -- residuals and merit -----------------------------------------------------------------------
     def seed_offsets(self) -> dict:
-        """Per target, ln(mean over the seeds / the first seed's value), averaged over the sets run on every
-        seed.  A set run on the first seed only is judged as its mean would be: a packing's offset is much
-        the same from set to set (smoke, sandstone: seed 2 gave sigma_t -25% to -19% and the 1 MPa peak
-        -5% to -10% in four sets), and the tolerance is judged on the mean."""
-        out = {}
-        for t in self.targets:
-            d = [t.residual(p.values[t.name]) - t.residual(p.per_seed[p.seeds[0]][t.name])
-                 for p in self.points if not p.failed and len(p.seeds) > 1 and p.values.get(t.name)
-                 and p.per_seed.get(p.seeds[0], {}).get(t.name)]
-            if d:
-                out[t.name] = float(np.mean(d))
-        return out
+        """Per target, the mean ln(mean over the seeds / the first seed's value) (``scatter.offsets``)."""
+        return scatter.offsets(self.points, self.targets)
+
+    def seed_scatter(self, measured: bool = False) -> np.ndarray | None:
+        """Per target, one seed's ln scatter about the mean: measured, else the profile's (``scatter.scatter``)."""
+        return scatter.scatter(self.points, self.targets, self.prior_scatter, measured)
 
     def res(self, p: Point, t: Target, offsets: dict | None = None) -> float | None:
         """p's ln error of t as a mean over the seeds: a one-seed set carries the measured seed offset."""
@@ -275,12 +270,12 @@ class Solver:
             self.frozen.discard("bond_range")
             self.events.append(freed)
             given = self._give_up(base, r)
-        # A target given up with every lever free, once the seed scatter is measured, stays given up: the
-        # reach is a linear model extrapolated beyond the runs, and winning the target back costs an iteration
-        # aimed at it (the sandstone at smoke: sigma_t "reachable" at gamma 0.27, the step to gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
+        # Given up with every lever free once the seed scatter is measured, a target stays given up: the
+        # reach is a linear model extrapolated beyond the runs, and winning it back costs an iteration (the
+        # sandstone at smoke: sigma_t "reachable" at gamma 0.27, gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
         for k, why in self.sticky.items():
             given.setdefault(k, why)
-        if not self.frozen and self.seed_scatter() is not None:
+        if not self.frozen and self.seed_scatter(measured=True) is not None:
             self.sticky.update(given)
         dx = self._solve(base.x, r, self.weights(given), False, self._free())
         pred = r + self.J @ dx
@@ -308,22 +303,10 @@ class Solver:
                 if w[i] >= 1.0 and not math.isnan(pred[i]) and abs(pred[i]) > lim[i]]
         return dx, pred, miss
 
-    def seed_scatter(self) -> np.ndarray | None:
-        """Per target, a one-seed value's typical ln distance from its mean over the seeds (the rms of the
-        sets run on every seed); None before any set was."""
-        rows = [[math.log(p.per_seed[p.seeds[0]][t.name] / p.values[t.name])
-                 if p.values.get(t.name) and p.per_seed.get(p.seeds[0], {}).get(t.name) else math.nan
-                 for t in self.targets] for p in self.points if not p.failed and len(p.seeds) > 1]
-        if not rows:
-            return None
-        a = np.array(rows)
-        n = np.sum(~np.isnan(a), axis=0)
-        return np.where(n > 0, np.sqrt(np.nansum(a ** 2, axis=0) / np.maximum(n, 1)), 0.0)
-
     def give_up_at(self):
         """The ln miss beyond which a target counts as out of reach: the tolerance plus GIVE_UP_AT times the
         seed scatter measured so far (none before a set ran on every seed)."""
-        sc = self.seed_scatter()
+        sc = self.seed_scatter(measured=True)
         return self.tol_r if sc is None else self.tol_r + GIVE_UP_AT * sc
 
     def _give_up(self, base: Point, r: np.ndarray) -> dict:
@@ -370,7 +353,7 @@ class Solver:
         if not kept_met:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
-        r = self.residuals(base)
+        r = scatter.smoothed(self, base)
         dx, _, miss = self._compromise(base.x, r, w, True, SECONDARY_SCALE if secondary else 1.0,
                                        SECONDARY_AIM if secondary else STEP_AIM)
         if secondary and miss:  # the pull of a given-up target would lose a kept one: kept targets only
