@@ -1,9 +1,9 @@
 """Seed scatter in the calibration: what one packing seed's value says about the mean over the seeds.
 
 The tolerance is judged on the mean over ``options.seeds`` packing seeds, while most sets run on the first
-seed only.  Measured at smoke (31 sets run on seeds 1 and 2 in 20 calibrations, engine.scenes.SEED_SCATTER):
-one seed scatters about the mean by 13.8 % in sigma_t, 9.1 % in fc, 8.0 / 6.3 % in the 1 / 6 MPa peaks,
-5.1 % in nu and 1.5 % in E, and not by a steady offset: seed 2 / seed 1 in fc went from -14 % to +24 % over
+seed only.  Measured at smoke (43 sets run on seeds 1 and 2 in 29 calibrations, engine.scenes.SEED_SCATTER):
+one seed scatters about the mean by 13.0 % in sigma_t, 8.0 % in fc, 8.7 / 6.6 % in the 1 / 6 MPa peaks,
+4.4 % in nu and 1.4 % in E, and not by a steady offset: seed 2 / seed 1 in fc went from -14 % to +24 % over
 the four sets of one calibration.  Three uses:
 
 - ``offsets``: the mean ln(mean / first seed) per target over the sets run on every seed; a one-seed set
@@ -13,8 +13,9 @@ the four sets of one calibration.  Three uses:
 - ``smoothed``: a set's ln errors averaged with every other set's, each carried to it through the
   Jacobian and weighted by its seeds and 1 / (1 + |dx|^2) (dx in lever units), for targets that scatter.
   The step then aims from an estimate of the rock's response at the base rather than from one draw of its
-  scatter.  Monte Carlo of the loop with the measured scatter (benchmarks/loop_scatter.py): round trips
-  meeting every target 20 % -> 23 % (300 draws), a sandstone-like rock meeting every target but sigma_t 17 % -> 27 %.
+  scatter.  Monte Carlo of the loop with the measured scatter (benchmarks/loop_scatter.py, 300 calibrations each;
+  with the give-up margin of solver.py): round trips meeting every target 22 % -> 28 %, a sandstone-like
+  rock meeting every target but sigma_t 20 % -> 28 %.
 """
 
 from __future__ import annotations

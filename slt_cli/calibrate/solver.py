@@ -58,7 +58,7 @@ STEP_AIM = 0.7       # a step while a kept target misses: every kept one aimed w
 # The reach analysis's linear model is fitted on scattered runs (smoke round trips gave sigma_t up at a
 # predicted +12 % to +17 % although the rock came from the model): a target is given up only when predicted
 # to miss by more than the tolerance plus GIVE_UP_AT times the measured seed scatter (``give_up_at``), and
-# for good only once that scatter is measured.  benchmarks/loop_scatter.py: round trips 16 % -> 19 % met.
+# for good only once that scatter is measured (benchmarks/loop_scatter.py measures what it buys).
 GIVE_UP_AT = 2.0
 
 
