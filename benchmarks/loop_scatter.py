@@ -8,10 +8,13 @@ the Jacobian's seed) with a seed scatter that changes from set to set, as measur
 gave fc -14 % to +24 % and sigma_t -23 % to +26 % over four sets of one calibration.  Each value of a run is
 the model's times exp(SD * z), z drawn from the hash of (rep, seed, property, micro set): the same set on
 the same seed gives the same value (a finished run is reused), another set or seed a new draw; SD is the
-scatter measured at smoke (engine.scenes.SEED_SCATTER).  ``--rock sandstone`` calibrates the test suite's
-sandstone-like rock instead (fc/sigma_t out of reach, bond range auto), scored on every target but sigma_t.  The lab values are one
-specimen's (seed 7), as in benchmarks/roundtrip.py.  Prints the share of calibrations that met every
-target, the runs used and the worst error's median and 90th percentile.
+scatter measured at smoke (docs/profiles.md#seed-scatter).  The lab values are one specimen's (seed 7), as
+in benchmarks/roundtrip.py.  ``--rock sandstone`` calibrates the test suite's sandstone-like rock instead
+(fc/sigma_t out of reach, bond range auto), scored on every target but sigma_t.  Prints the share of
+calibrations that met every target, the runs used and the worst error's median and 90th percentile.
+
+Measured 2026-12-15 (300 calibrations each): round trips 66 met at cafcd76, 67 with the give-up margin of
+the measured scatter; the sandstone-like rock 57 and 67.
 """
 
 from __future__ import annotations
@@ -30,13 +33,11 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import test_calibrate_solver as T  # noqa: E402
 
-from slt_cli.calibrate import loop  # noqa: E402
-from slt_cli.engine.scenes import SEED_SCATTER  # noqa: E402
-
-# one seed's ln scatter at smoke as measured (engine.scenes.SEED_SCATTER); the measured mean ln(seed 2 /
-# seed 1) of the peaks at 1 and 6 MPa (-0.06, -0.03) as a steady offset of seed 2's biaxial specimen
-SD = SEED_SCATTER["smoke"]
-BIAXIAL_OFFSET = {2: (-0.06, -0.03)}
+# one seed's ln scatter at smoke, measured on 43 sets run on seeds 1 and 2 in 29 smoke calibrations
+# (benchmarks/seed_scatter.py, docs/profiles.md#seed-scatter; the peaks at 1 and 6 MPa: 0.087, 0.066), and
+# their mean ln(seed 2 / seed 1) (-0.049, -0.027) as a steady offset of seed 2's biaxial specimen
+SD = {"sigma_t": 0.130, "fc": 0.080, "E": 0.014, "nu": 0.044, "triaxial": 0.077}
+BIAXIAL_OFFSET = {2: (-0.049, -0.027)}
 ROCKS = [T.TRUTH,
          {**T.TRUTH, "sigma_cn": 25e6, "tau_cs": 30e6, "kk": 3.0, "E_c": 8e9, "mu": 0.6},
          {**T.TRUTH, "sigma_cn": 60e6, "tau_cs": 150e6, "kk": 1.6, "E_c": 30e9, "mu": 2.5},
@@ -73,11 +74,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reps", type=int, default=60, help="scatter draws per rock")
     ap.add_argument("--rock", choices=("roundtrips", "sandstone"), default="roundtrips")
-    ap.add_argument("--no-prior", action="store_true", help="the solver not told the profile's scatter")
     a = ap.parse_args(argv)
-    if not a.no_prior:  # as verify.py: the solver starts from the profile's expected scatter
-        make = loop.make_solver
-        T.make_solver = lambda *args, **kw: make(*args, **kw, scatter=SD)
     met, runs, worst = [], [], []
     for truth in ROCKS if a.rock == "roundtrips" else [None]:
         for rep in range(a.reps if truth else 5 * a.reps):

@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/seed_scatter.py 'slt-out/calibrate/**/smoke/report.json' [...]
 
 Every set that a calibration ran on seeds 1 and 2 gives, per property, ln(seed 2 / seed 1); their sd over
-the sets divided by sqrt 2 is one seed's ln scatter about the two-seed mean (engine.scenes.SEED_SCATTER
-holds what this printed for smoke), their mean the steady part of the offset.
+the sets divided by sqrt 2 is one seed's ln scatter about the two-seed mean (docs/profiles.md#seed-scatter
+holds what this printed), their mean the steady part of the offset.
 """
 
 from __future__ import annotations

@@ -39,10 +39,7 @@ def synthetic_yaml(tmp_path, truth=None, **options) -> str:
 
 
 @pytest.fixture
-def fake(fake_yade, monkeypatch):  # noqa: F811
-    # the fake's laws have no seed scatter: the calibration must not expect smoke's (engine.scenes)
-    from slt_cli.engine import scenes
-    monkeypatch.setitem(scenes.SEED_SCATTER, "smoke", {})
+def fake(fake_yade):  # noqa: F811
     return fake_yade
 
 

@@ -143,12 +143,11 @@ def _describe(what: str, micro: dict, prop: Proposal) -> str:
 
 
 def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tolerance: float, *,
-                bond_range, kk_free: bool = True, tables=None, scatter: dict | None = None) -> Solver:
+                bond_range, kk_free: bool = True, tables=None) -> Solver:
     """The solver for one calibration: targets in priority order, levers, the SLT-seeded Jacobian.
 
     ``bond_range``: 0 or a value (held fixed), or "auto" (a lever, frozen at 0 until sigma_t or fc is
-    out of reach without it).  ``scatter``: the profile's expected seed scatter per target kind
-    (``engine.scenes.SEED_SCATTER``), until the runs measure it.
+    out of reach without it).
     """
     tgts = targets(lab, names)
     auto = bond_range == "auto"
@@ -156,8 +155,7 @@ def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tol
                     bond_range=auto)
     J0 = seed_jacobian(start, tgts, active, coefs, tables)
     started = auto and start.get("bond_range", 0.0) > 0  # the candidates start at auto_bond_range(lab)
-    s = Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto and not started else set(),
-               prior_scatter=scatter)
+    s = Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto and not started else set())
     if started:
         s.events.append(f"bond range started at {start['bond_range']:g}: the lab's fc/sigma_t "
                         f"{lab['fc'] / lab['sigma_t']:.3g} is beyond the {FC_SIGMA_T_AT_GAMMA0:g} the model "

@@ -1,21 +1,20 @@
 """Seed scatter in the calibration: what one packing seed's value says about the mean over the seeds.
 
 The tolerance is judged on the mean over ``options.seeds`` packing seeds, while most sets run on the first
-seed only.  Measured at smoke (43 sets run on seeds 1 and 2 in 29 calibrations, engine.scenes.SEED_SCATTER):
+seed only.  Measured at smoke (43 sets run on seeds 1 and 2 in 29 calibrations; docs/profiles.md):
 one seed scatters about the mean by 13.0 % in sigma_t, 8.0 % in fc, 8.7 / 6.6 % in the 1 / 6 MPa peaks,
 4.4 % in nu and 1.4 % in E, and not by a steady offset: seed 2 / seed 1 in fc went from -14 % to +24 % over
-the four sets of one calibration.  Three uses:
+the four sets of one calibration.  Two uses:
 
 - ``offsets``: the mean ln(mean / first seed) per target over the sets run on every seed; a one-seed set
   is judged as its mean would be (what stays steady of a packing's offset);
-- ``scatter``: the rms of those ln offsets per target (a one-seed value's typical distance from its mean),
-  or, before any set ran on every seed, the profile's expected scatter;
-- ``smoothed``: a set's ln errors averaged with every other set's, each carried to it through the
-  Jacobian and weighted by its seeds and 1 / (1 + |dx|^2) (dx in lever units), for targets that scatter.
-  The step then aims from an estimate of the rock's response at the base rather than from one draw of its
-  scatter.  Monte Carlo of the loop with the measured scatter (benchmarks/loop_scatter.py, 300 calibrations each;
-  with the give-up margin of solver.py): round trips meeting every target 22 % -> 28 %, a sandstone-like
-  rock meeting every target but sigma_t 20 % -> 28 %.
+- ``scatter``: the rms of those ln offsets per target (a one-seed value's typical distance from its mean):
+  the give-up margin (``Solver.give_up_at``) is the tolerance plus twice it.
+
+Tried and not kept: steps from the base's errors averaged with the other sets' through the Jacobian (the
+loop's Monte Carlo, benchmarks/loop_scatter.py, gave +6 to +8 points of calibrations meeting every target;
+the sandstone at smoke on first seeds 1, 3, 5, 7 met every target but sigma_t once with it, twice without),
+and iterations near the targets run on every seed (within the Monte Carlo's noise, at twice the runs).
 """
 
 from __future__ import annotations
@@ -23,8 +22,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-TRIAXIAL_KINDS = {"c": "triaxial", "phi": "triaxial"}  # c and phi come from the biaxial peaks
 
 
 def _first_seed_offsets(points, t) -> list[float]:
@@ -43,36 +40,13 @@ def offsets(points, targets) -> dict:
     return out
 
 
-def scatter(points, targets, prior: dict | None = None, measured: bool = False) -> np.ndarray | None:
-    """Per target, the rms ln offset over the sets run on every seed (0 where none has the target); before
-    any such set, ``prior`` (target kind -> ln scatter) unless ``measured``, else None."""
+def scatter(points, targets) -> np.ndarray | None:
+    """Per target, the rms ln offset over the sets run on every seed (0 where none has the target); None
+    before any set ran on every seed."""
     if not any(not p.failed and len(p.seeds) > 1 for p in points):
-        if measured or not prior:
-            return None
-        return np.array([prior.get(TRIAXIAL_KINDS.get(t.kind, t.kind), 0.0) for t in targets])
+        return None
     out = []
     for t in targets:
         d = _first_seed_offsets(points, t)
         out.append(math.sqrt(float(np.mean(np.square(d)))) if d else 0.0)
     return np.array(out)
-
-
-def smoothed(solver, p) -> np.ndarray:
-    """p's ln errors (``solver.residuals``), each target that scatters averaged with the other sets'."""
-    r = solver.residuals(p)
-    off = solver.seed_offsets()
-    sc = solver.seed_scatter()
-    for i, t in enumerate(solver.targets):
-        if math.isnan(r[i]) or sc is None or sc[i] < 1e-6:  # no scatter: the set's own value is the answer
-            continue
-        num, den = len(p.seeds) * r[i], float(len(p.seeds))
-        for q in solver.points:
-            rq = None if q is p or q.failed else solver.res(q, t, off)
-            if rq is None:
-                continue
-            dx = q.x - p.x
-            w = len(q.seeds) / (1.0 + float(dx @ dx))
-            num += w * (rq - float(solver.J[i] @ dx))
-            den += w
-        r[i] = num / den
-    return r

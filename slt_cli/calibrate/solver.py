@@ -14,8 +14,7 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      repeats; given up with every lever free once the scatter is measured, it stays given up.  With
      ``bond_range: auto`` a frozen bond range is freed only when sigma_t or fc is given up with it held at
      0 (``loop.make_solver`` starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
-  3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), from the base's
-     errors averaged with the other sets' where the runs scatter (``scatter.smoothed``), plus a small
+  3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
      Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
      base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
      ``W_GIVEN_UP`` while the kept ones are aimed within ``SECONDARY_AIM`` of the tolerance (the secondary
@@ -102,9 +101,8 @@ class Stop:
 
 class Solver:
     def __init__(self, tgts: list[Target], active: list[Lever], J0: np.ndarray, tolerance: float,
-                 frozen: set[str] | None = None, prior_scatter: dict | None = None):
+                 frozen: set[str] | None = None):
         self.targets, self.levers = tgts, active
-        self.prior_scatter = prior_scatter  # target kind -> one seed's ln scatter expected of the profile
         self.J0 = np.array(J0, dtype=float)  # the SLT-seeded prior
         self.J = self.J0.copy()
         self.tol = tolerance
@@ -166,9 +164,9 @@ class Solver:
         """Per target, the mean ln(mean over the seeds / the first seed's value) (``scatter.offsets``)."""
         return scatter.offsets(self.points, self.targets)
 
-    def seed_scatter(self, measured: bool = False) -> np.ndarray | None:
-        """Per target, one seed's ln scatter about the mean: measured, else the profile's (``scatter.scatter``)."""
-        return scatter.scatter(self.points, self.targets, self.prior_scatter, measured)
+    def seed_scatter(self) -> np.ndarray | None:
+        """Per target, one seed's ln scatter about the mean over the seeds (``scatter.scatter``)."""
+        return scatter.scatter(self.points, self.targets)
 
     def res(self, p: Point, t: Target, offsets: dict | None = None) -> float | None:
         """p's ln error of t as a mean over the seeds: a one-seed set carries the measured seed offset."""
@@ -275,7 +273,7 @@ class Solver:
         # sandstone at smoke: sigma_t "reachable" at gamma 0.27, gamma 0.34 gave fc/sigma_t 5.0, not 10.7).
         for k, why in self.sticky.items():
             given.setdefault(k, why)
-        if not self.frozen and self.seed_scatter(measured=True) is not None:
+        if not self.frozen and self.seed_scatter() is not None:
             self.sticky.update(given)
         dx = self._solve(base.x, r, self.weights(given), False, self._free())
         pred = r + self.J @ dx
@@ -306,7 +304,7 @@ class Solver:
     def give_up_at(self):
         """The ln miss beyond which a target counts as out of reach: the tolerance plus GIVE_UP_AT times the
         seed scatter measured so far (none before a set ran on every seed)."""
-        sc = self.seed_scatter(measured=True)
+        sc = self.seed_scatter()
         return self.tol_r if sc is None else self.tol_r + GIVE_UP_AT * sc
 
     def _give_up(self, base: Point, r: np.ndarray) -> dict:
@@ -353,7 +351,7 @@ class Solver:
         if not kept_met:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
-        r = scatter.smoothed(self, base)
+        r = self.residuals(base)
         dx, _, miss = self._compromise(base.x, r, w, True, SECONDARY_SCALE if secondary else 1.0,
                                        SECONDARY_AIM if secondary else STEP_AIM)
         if secondary and miss:  # the pull of a given-up target would lose a kept one: kept targets only

@@ -269,14 +269,12 @@ class Verification:
         return out
 
     def run(self) -> dict:
-        from ..engine import scenes
         from ..lookup import load as load_tables
         s = self.s
         cands = self.candidates()
         tables = self._tables or load_tables(self.start.tables)
         self.solver = make_solver(self.lab, self.names, cands[0][1], coefficients(self.start, tables),
-                                  s.tolerance, bond_range=s.bond_range, kk_free=s.kk_free, tables=tables,
-                                  scatter=scenes.SEED_SCATTER.get(s.profile))
+                                  s.tolerance, bond_range=s.bond_range, kk_free=s.kk_free, tables=tables)
         self.progress(f"simulating {len(cands)} candidate sets ({', '.join(lab for lab, _, _ in self.tests(False))}, "
                       f"profile {s.profile}); budget {s.max_runs} runs")
         res = run_loop(self.solver, self.evaluate, cands, seeds=s.seed_list(), max_iter=s.max_iter,

@@ -52,13 +52,6 @@ NUMERICS_DEFAULTS = {"dt_safety": 0.7, "rate_factor": 1.0, "post_peak": 0.7}
 
 # A specimen's width per test and profile and its aspect are the test kind's (engine/kinds.py).
 MIN_DISKS = {"smoke": 200, "fast": 1500, "paper": 5000}
-# One packing seed's ln scatter about the mean over seeds, per property: what the calibration expects of a
-# profile until its own runs measure it (calibrate/scatter.py smooths where it is not 0).  smoke: 43 sets
-# run on seeds 1 and 2 in 29 smoke calibrations, fast: 3 sets in 2 (2026-12-15; benchmarks/seed_scatter.py,
-# docs/profiles.md#seed-scatter), with fast's sigma_t, fc and biaxial peak from table 3's set on seeds 1-3
-# (docs/benchmarks.md, accuracy against time), the larger sample.
-SEED_SCATTER = {"smoke": {"sigma_t": 0.130, "fc": 0.080, "E": 0.014, "nu": 0.044, "triaxial": 0.077},
-                "fast": {"sigma_t": 0.076, "fc": 0.015, "E": 0.001, "nu": 0.009, "triaxial": 0.029}}
 
 TRANSITS_TO_PEAK = 100.0  # P-wave transits before the estimated peak strain (quasi-static bound)
 SAMPLES_TO_PEAK = 100     # rows of /series up to the estimated peak
