@@ -380,3 +380,16 @@ def test_a_miss_within_the_seeds_spread_says_so():
     assert out["fc"]["why"].startswith("missed by +12%, less beyond the tolerance than its seeds' spread (±10.7%")
     assert out["fc"]["why"].endswith("; run budget (30) reached")
     assert out["sigma_t"]["why"] == "missed by +30%: run budget (30) reached"
+
+
+def test_a_lever_on_its_bound_in_the_final_set_is_a_warning():
+    from slt_cli.calibrate.summary import at_bounds
+    start = {"sigma_cn": 25e6, "tau_cs": 12.5e6, "E_c": 9e9, "kk": 3.5, "mu": 5.0, "bond_range": 0.36}
+    act = levers(start, triaxial=True, bond_range=True)
+    fin = Point("iter3", start, to_x(start, act), {}, seeds=(1, 2))
+    out = at_bounds(act, fin)
+    assert len(out) == 2, out  # mu at 5.0 (upper) and tau_cs/sigma_cn at 0.5 (lower)
+    assert any(w.startswith("the final set's mu 5 is at its upper bound (0.1-5)") for w in out)
+    assert any("strength_ratio 0.5 is at its lower bound" in w for w in out)
+    assert at_bounds(act, Point("a", {**start, "mu": 1.7, "tau_cs": 40e6}, np.zeros(1), {})) == []
+    assert at_bounds(act, None) == []

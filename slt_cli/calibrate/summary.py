@@ -90,6 +90,20 @@ def _final(v, res) -> dict | None:
             "triaxial": tri, "within_tolerance": res.converged}
 
 
+def at_bounds(active, fin) -> list[str]:
+    """A warning per lever of the final set that sits on its bound: what it serves may want more than the
+    model gives there (e.g. the sandstone at smoke ended at mu 5.0, its upper bound)."""
+    out = []
+    for lv in active if fin is not None else ():
+        x = lv.to_x(lever_value(fin.micro, lv.name))
+        for side, b in (("lower", lv.lo), ("upper", lv.hi)):
+            if abs(x - lv.to_x(b)) <= 0.01 * (1 if lv.log else lv.hi - lv.lo):
+                out.append(f"the final set's {lv.name} {lever_value(fin.micro, lv.name):.4g} is at its {side} "
+                           f"bound ({lv.lo:.4g}-{lv.hi:.4g}): what it moves ({lv.tied_to}) may want more than "
+                           f"the model gives within the bounds")
+    return out
+
+
 def _trials(v) -> list[dict]:
     out = []
     for p in v.solver.points:
@@ -130,7 +144,7 @@ def report_object(v, res) -> dict:
         "counts": {"runs": len(distinct), "launched": launched, "cached": len(distinct) - launched,
                    "failed": len(v.failures), "budget": s.max_runs, "iterations": res.iterations},
         "failures": v.failures,
-        "warnings": list(v.start.warnings),
+        "warnings": list(v.start.warnings) + at_bounds(v.solver.levers, res.final),
         "versions": {"slt": __version__,
                      "yade": next((r["yade_version"] for r in distinct if r.get("yade_version")), None)},
         "analytic": v.start.as_dict(),
