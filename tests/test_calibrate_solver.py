@@ -393,3 +393,6 @@ def test_a_lever_on_its_bound_in_the_final_set_is_a_warning():
     assert any("strength_ratio 0.5 is at its lower bound" in w for w in out)
     assert at_bounds(act, Point("a", {**start, "mu": 1.7, "tau_cs": 40e6}, np.zeros(1), {})) == []
     assert at_bounds(act, None) == []
+    # gamma 0 is the plain CBM, frozen or freed: no bound worth a warning
+    plain = Point("b", {**start, "mu": 1.7, "tau_cs": 40e6, "bond_range": 0.0}, np.zeros(1), {})
+    assert at_bounds(act, plain) == [] and at_bounds(act, plain, frozen={"bond_range"}) == []

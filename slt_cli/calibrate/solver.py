@@ -282,10 +282,9 @@ class Solver:
 
     def _compromise(self, x0: np.ndarray, r: np.ndarray, w: np.ndarray, trust: bool, scale: float = 1.0,
                     aim: float = 0.9, miss_at: float | None = None):
-        # aim: the share of the tolerance a full-weight target is aimed within
-        """Least squares aims every residual at 0; a target with full weight that it leaves beyond the
-        tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims at
-        a compromise with all of them inside the tolerance when the linear model has one.
+        """Least squares aims every residual at 0; a target with full weight that it leaves beyond ``aim`` of
+        the tolerance has its weight doubled and the problem is solved again (a few rounds), so the step aims
+        at a compromise with all of them inside the tolerance when the linear model has one.
         Returns (dx, predicted, indices still beyond the tolerance, or beyond ``miss_at`` (ln) when given)."""
         w = w.copy()
         for _ in range(COMPROMISE_ROUNDS):

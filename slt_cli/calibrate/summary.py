@@ -90,17 +90,21 @@ def _final(v, res) -> dict | None:
             "triaxial": tri, "within_tolerance": res.converged}
 
 
-def at_bounds(active, fin) -> list[str]:
+def at_bounds(active, fin, frozen=()) -> list[str]:
     """A warning per lever of the final set that sits on its bound: what it serves may want more than the
-    model gives there (e.g. the sandstone at smoke ended at mu 5.0, its upper bound)."""
+    model gives there (e.g. the sandstone at smoke ended at mu 5.0, its upper bound).  A frozen lever
+    (``bond_range: auto`` never freed) and a bond range of 0 (the plain CBM, not a limit) are no such case."""
     out = []
     for lv in active if fin is not None else ():
-        x = lv.to_x(lever_value(fin.micro, lv.name))
+        if lv.name in frozen:
+            continue
+        v = lever_value(fin.micro, lv.name)
         for side, b in (("lower", lv.lo), ("upper", lv.hi)):
-            if abs(x - lv.to_x(b)) <= 0.01 * (1 if lv.log else lv.hi - lv.lo):
-                out.append(f"the final set's {lv.name} {lever_value(fin.micro, lv.name):.4g} is at its {side} "
-                           f"bound ({lv.lo:.4g}-{lv.hi:.4g}): what it moves ({lv.tied_to}) may want more than "
-                           f"the model gives within the bounds")
+            if side == "lower" and lv.name == "bond_range":
+                continue
+            if abs(lv.to_x(v) - lv.to_x(b)) <= 0.01 * (1 if lv.log else lv.hi - lv.lo):
+                out.append(f"the final set's {lv.name} {v:.4g} is at its {side} bound ({lv.lo:.4g}-{lv.hi:.4g}): "
+                           f"what it moves ({lv.tied_to}) may want more than the model gives within the bounds")
     return out
 
 
@@ -144,7 +148,7 @@ def report_object(v, res) -> dict:
         "counts": {"runs": len(distinct), "launched": launched, "cached": len(distinct) - launched,
                    "failed": len(v.failures), "budget": s.max_runs, "iterations": res.iterations},
         "failures": v.failures,
-        "warnings": list(v.start.warnings) + at_bounds(v.solver.levers, res.final),
+        "warnings": list(v.start.warnings) + at_bounds(v.solver.levers, res.final, v.solver.frozen),
         "versions": {"slt": __version__,
                      "yade": next((r["yade_version"] for r in distinct if r.get("yade_version")), None)},
         "analytic": v.start.as_dict(),

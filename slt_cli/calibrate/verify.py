@@ -254,8 +254,8 @@ class Verification:
 
     # -- the stages --------------------------------------------------------------------------
     def candidates(self) -> list[tuple[str, dict]]:
-        """The analytic sets; at a bond range gamma > 0 (fixed, or where auto starts) they are shifted by the probe's slopes
-        (E ~ exp(1.15 gamma) etc., levers.GAMMA_SLOPES), since the tables hold gamma = 0 only."""
+        """The analytic sets; at a bond range gamma > 0 (fixed, or where auto starts) they are shifted by the
+        probe's slopes (E ~ exp(1.15 gamma) etc., levers.GAMMA_SLOPES), since the tables hold gamma = 0 only."""
         g = self.s.bond_range if self.s.bond_range != "auto" else L.auto_bond_range(self.lab)
         out = []
         for c in self.start.candidates:
