@@ -70,17 +70,41 @@ class Scattered(T.Model):
         return out
 
 
+def lab_values(model: Scattered, truth: dict, n: int) -> dict:
+    """The rock's lab values: the mean over n specimens (seeds 7, 8, ...), or the scatter-free model's (n 0)."""
+    if n == 0:
+        v = T.Model.macro(model, truth, 7)
+        return {**{k: v[k] for k in ("sigma_t", "fc", "E", "nu")},
+                "triaxial": [{"confining": c, "peak": v["tx"](c)} for c in (1e6, 6e6)]}
+    labs = [model.lab(truth, seed=7 + i) for i in range(n)]
+    mean = {k: float(np.mean([x[k] for x in labs])) for k in ("sigma_t", "fc", "E", "nu")}
+    mean["triaxial"] = [{"confining": t["confining"], "peak": float(np.mean([x["triaxial"][i]["peak"] for x in labs]))}
+                        for i, t in enumerate(labs[0]["triaxial"])]
+    return mean
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reps", type=int, default=60, help="scatter draws per rock")
     ap.add_argument("--rock", choices=("roundtrips", "sandstone"), default="roundtrips")
+    ap.add_argument("--sd-scale", type=float, default=1.0,
+                    help="scale the measured smoke scatter (e.g. 0.5: a specimen with ~4x the disks)")
+    ap.add_argument("--lab-seeds", type=int, default=1,
+                    help="the lab values as the mean over this many specimens (seeds 7, 8, ...); 0: noise-free")
+    ap.add_argument("--sd", default="", help="one seed's ln scatter per property instead of smoke's, e.g. "
+                    "sigma_t=0.076,fc=0.02 (the others keep smoke's)")
     a = ap.parse_args(argv)
+    for part in filter(None, a.sd.split(",")):
+        k, v = part.split("=")
+        SD[k] = float(v)
+    for k in SD:
+        SD[k] *= a.sd_scale
     met, runs, worst = [], [], []
     for truth in ROCKS if a.rock == "roundtrips" else [None]:
         for rep in range(a.reps if truth else 5 * a.reps):
             model = Scattered(rep)
             if truth:
-                solver, res = T.calibrate(model, model.lab(truth, seed=7), tolerance=0.10)
+                solver, res = T.calibrate(model, lab_values(model, truth, a.lab_seeds), tolerance=0.10)
                 met.append(res.converged)
             else:
                 model.k_b = T._sandstone_like()[0].k_b

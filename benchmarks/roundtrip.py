@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -36,32 +37,39 @@ def parse_micro(text: str) -> dict:
     return micro
 
 
-def simulated_lab(micro: dict, seed, profile: str, out, confinings=(1e6, 6e6), timeout=None) -> dict:
-    """The lab values (SI) the engine gives for ``micro`` on packing ``seed`` (or the mean over several)."""
-    if not isinstance(seed, int):
-        labs = [simulated_lab(micro, s, profile, out, confinings, timeout) for s in seed]
-        mean = {k: sum(x[k] for x in labs) / len(labs) for k in ("sigma_t", "fc", "E", "nu")}
-        mean["triaxial"] = [{"confining": t["confining"], "peak": sum(x["triaxial"][i]["peak"] for x in labs)
-                             / len(labs)} for i, t in enumerate(labs[0]["triaxial"])]
-        return mean
-    lab: dict = {"triaxial": []}
+def simulated_lab(micro: dict, seed, profile: str, out, confinings=(1e6, 6e6), timeout=None, workers=1) -> dict:
+    """The lab values (SI) the engine gives for ``micro`` on packing ``seed`` (or the mean over several
+    seeds), its runs ``workers`` at a time."""
+    seeds = [seed] if isinstance(seed, int) else list(seed)
     m = {k: micro[k] for k in DEFAULT}
     if micro.get("bond_range"):
         m["bond_range"] = micro["bond_range"]
-    for kind, conf in [("brazilian", 0.0), ("ucs", 0.0)] + [("biaxial", c) for c in confinings]:
+    jobs = [(s, kind, conf) for s in seeds
+            for kind, conf in [("brazilian", 0.0), ("ucs", 0.0)] + [("biaxial", c) for c in confinings]]
+
+    def run(job):
+        s, kind, conf = job
         spec = scenes.test_spec(kind, m, {"confining": conf} if kind == "biaxial" else {}, profile=profile,
-                                seed=seed)
+                                seed=s)
         res = runner.run_one(spec, out, timeout=timeout)
         if not res.ok:
             raise SystemExit(f"roundtrip: the {kind} run of the rock failed: {res.reason} (log {res.log})")
-        macro = macro_properties(res.path)
-        if kind == "brazilian":
-            lab["sigma_t"] = macro["sigma_t"]
-        elif kind == "ucs":
-            lab.update(fc=macro["fc"], E=macro["E"], nu=macro["nu"])
-        else:
-            lab["triaxial"].append({"confining": conf, "peak": macro["sigma1_peak"]})
-    return lab
+        return macro_properties(res.path)
+
+    with ThreadPoolExecutor(workers) as pool:
+        got = dict(zip(jobs, pool.map(run, jobs)))
+    labs = []
+    for s in seeds:
+        lab: dict = {"sigma_t": got[(s, "brazilian", 0.0)]["sigma_t"],
+                     **{k: got[(s, "ucs", 0.0)][k] for k in ("fc", "E", "nu")},
+                     "triaxial": [{"confining": c, "peak": got[(s, "biaxial", c)]["sigma1_peak"]} for c in confinings]}
+        labs.append(lab)
+    if len(labs) == 1:
+        return labs[0]
+    mean = {k: sum(x[k] for x in labs) / len(labs) for k in ("sigma_t", "fc", "E", "nu")}
+    mean["triaxial"] = [{"confining": t["confining"], "peak": sum(x["triaxial"][i]["peak"] for x in labs)
+                         / len(labs)} for i, t in enumerate(labs[0]["triaxial"])]
+    return mean
 
 
 def rock_yaml(name: str, micro: dict, lab: dict, path: Path, **options) -> Path:
@@ -85,12 +93,14 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", default="smoke")
     ap.add_argument("--confining", default="1,6", help="MPa, comma-separated; empty for none")
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--workers", type=int, default=2, help="the lab runs at a time")
     ap.add_argument("rest", nargs="*", help="options passed on to slt calibrate (after --)")
     a = ap.parse_args(argv)
     micro = parse_micro(a.micro)
     conf = [float(c) * 1e6 for c in a.confining.split(",") if c.strip()]
     seeds = [int(x) for x in a.seed.split(",")]
-    lab = simulated_lab(micro, seeds[0] if len(seeds) == 1 else seeds, a.profile, a.out, conf)
+    lab = simulated_lab(micro, seeds[0] if len(seeds) == 1 else seeds, a.profile, a.out, conf,
+                        workers=a.workers)
     f = rock_yaml(f"roundtrip seed {a.seed}", micro, lab, a.out / "rock.yaml", profile=a.profile,
                   bond_range=micro.get("bond_range", 0.0))
     from click.testing import CliRunner

@@ -176,3 +176,36 @@ def test_accuracy_reference_is_the_two_rate_extrapolation_and_errors_use_it():
     assert (mean, n) == (pytest.approx(40.5e6), 2) and sd == pytest.approx(0.7071e6, rel=1e-3)
     assert accuracy.cost_ratio(t["rows"], "fast", 2.0) == pytest.approx(0.5)
     assert "+11.1%" in "\n".join(accuracy.markdown(data))
+
+
+def test_loop_scatter_lab_values_are_scatter_free_or_the_mean_over_specimens():
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from benchmarks import loop_scatter as ls
+    import test_calibrate_solver as T
+
+    model = ls.Scattered(rep=3)
+    clean = ls.lab_values(model, T.TRUTH, 0)
+    exact = T.Model.macro(model, T.TRUTH, 7)
+    assert clean["fc"] == exact["fc"] and clean["sigma_t"] == exact["sigma_t"]
+    one = ls.lab_values(model, T.TRUTH, 1)
+    assert one["sigma_t"] != pytest.approx(exact["sigma_t"], rel=1e-6)  # one specimen carries its scatter
+    three = ls.lab_values(model, T.TRUTH, 3)
+    labs = [model.lab(T.TRUTH, seed=s) for s in (7, 8, 9)]
+    assert three["fc"] == pytest.approx(sum(x["fc"] for x in labs) / 3)
+    assert three["triaxial"][1]["peak"] == pytest.approx(sum(x["triaxial"][1]["peak"] for x in labs) / 3)
+
+
+def test_specimen_scatter_scales_every_smoke_specimen_and_the_disk_floor(monkeypatch):
+    from benchmarks import specimen_scatter as ss
+    from slt_cli.engine import scenes
+    from slt_cli.engine.kinds import KINDS
+
+    for name in ("brazilian", "ucs", "biaxial", "tension", "shear"):
+        monkeypatch.setitem(KINDS[name].widths, "smoke", KINDS[name].widths["smoke"])
+    monkeypatch.setitem(scenes.MIN_DISKS, "smoke", scenes.MIN_DISKS["smoke"])
+    before = {n: KINDS[n].widths["smoke"] for n in ("brazilian", "biaxial")}
+    ss.scale_smoke(1.5)
+    assert KINDS["brazilian"].widths["smoke"] == pytest.approx(1.5 * before["brazilian"])
+    assert KINDS["biaxial"].widths["smoke"] == pytest.approx(1.5 * before["biaxial"])
+    assert scenes.MIN_DISKS["smoke"] == 450 and KINDS["ucs"].widths["fast"] == 25e-3
+    assert ss.seeds_of("3-5") == [3, 4, 5] and ss.seeds_of("7") == [7]
