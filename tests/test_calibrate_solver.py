@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from slt_cli.calibrate.levers import (
-    GAMMA_SLOPES, auto_bond_range, clip_jacobian, levers, seed_jacobian, targets, to_micro, to_x,
+    GAMMA_SLOPES, N_PHI_RATIO_SLOPE, auto_bond_range, clip_jacobian, levers, seed_jacobian, targets, to_micro,
+    to_x,
 )
 from slt_cli.calibrate.loop import make_solver, run_loop
 from slt_cli.calibrate.solver import Point, Solver
@@ -127,6 +128,30 @@ def test_round_trip_meets_every_target_within_the_budget(truth):
     assert solver.given_up == {}
 
 
+class RatioSlopeModel(Model):
+    """YADE's CBM as measured at smoke (levers.N_PHI_RATIO_SLOPE): the biaxial peaks' slope in sigma3 rises
+    with tau_cs/sigma_cn (log-log 0.5) and mu barely moves it (held inert here)."""
+
+    def macro(self, m, seed):
+        v = super().macro({**m, "mu": 1.0}, seed)
+        fc0, n = v["tx"](0.0), (v["tx"](1e6) - v["tx"](0.0)) / 1e6
+        k = (m["tau_cs"] / m["sigma_cn"] / 2.0) ** 0.5
+        return {**v, "tx": lambda s3: fc0 + s3 * n * k}
+
+
+def test_a_triaxial_slope_set_by_the_strength_ratio_is_met_with_mu_inert(monkeypatch):
+    truth = {**TRUTH, "sigma_cn": 20e6, "tau_cs": 60e6, "kk": 3.5, "E_c": 8e9, "mu": 1.2}  # ratio 3
+    model = RatioSlopeModel(noise=0.02)
+    solver, res = calibrate(model, model.lab(truth), tolerance=0.05)
+    assert res.converged and res.runs <= 30, (res.stop_reason, res.log[-1])
+    assert res.final.micro["tau_cs"] / res.final.micro["sigma_cn"] > 2.5
+    # seeded as the paper has it (N_phi from mu alone), the ratio stays near the candidates' 2 and the
+    # 6 MPa peak misses (measured: 8.9 % off the 5 % tolerance after 26 runs)
+    monkeypatch.setattr("slt_cli.calibrate.levers.N_PHI_RATIO_SLOPE", 0.0)
+    solver, res = calibrate(RatioSlopeModel(noise=0.02), model.lab(truth), tolerance=0.05)
+    assert not res.converged
+
+
 def test_exact_model_recovers_the_micro_parameters():
     # without the triaxial targets: by eq. 26 with table 13's coefficients mu barely moves tan(phi) near
     # 1.7, so mu is not identifiable to 0.2 % (the round trips above meet the peaks within 5 %)
@@ -219,6 +244,9 @@ def test_seed_jacobian_follows_the_slt_relations():
     assert J[row["E"], col["kk"]] < 0 and J[row["fc"], col["kk"]] < 0  # eqs. 16 and 12
     assert 0 < J[row["triaxial@6MPa"], col["sigma_cn"]] < 1 and J[row["triaxial@6MPa"], col["mu"]] > 0
     assert J[row["fc"], col["bond_range"]] > J[row["sigma_t"], col["bond_range"]] > 0
+    # the peak's confined share rises with the strength ratio even where fc does not (N_PHI_RATIO_SLOPE)
+    share = J[row["triaxial@6MPa"], col["sigma_cn"]]
+    assert J[row["triaxial@6MPa"], col["strength_ratio"]] == pytest.approx((1 - share) * N_PHI_RATIO_SLOPE)
     clipped = clip_jacobian(J * 10, tg, act)
     assert clipped[row["sigma_t"], col["sigma_cn"]] == 1.5 and np.abs(clipped).max() <= 4
 

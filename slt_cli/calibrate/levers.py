@@ -211,6 +211,14 @@ def _nu_kk_slope(micro: dict, c: dict) -> float:
 
 
 MU_SLOPE_FLOOR = 0.3  # |d ln N_phi/d ln mu| seeded at least this (see n_phi)
+# d ln N_phi / d ln(tau_cs/sigma_cn): the biaxial peaks' slope in sigma3 rises with the strength ratio even
+# where fc no longer does (beyond the paper, whose eq. 26 ties N_phi to mu alone).  Measured by
+# benchmarks/triaxial_probe.py at smoke (2026-12-15, sigma_cn 30 MPa, kk 2, E_c 15 GPa, Rmin 0.2 mm / 2, seeds 1-3, sigma3 1 and 6 MPa):
+# N_phi 2.1 / 2.1 / 3.0 / 3.7 / 5.1 at ratio 0.7 / 1 / 1.5 / 2 / 3 and mu 0.6 (2.7 / 3.0 / 3.8 / 4.3 / 4.7
+# at mu 1.7), a log-log slope of ~0.5, while mu moved it by d ln N/d ln mu 0.26 at ratio 0.7 and -0.08 at 3
+# (docs/cbm-on-yade.md, "What moves the triaxial peaks").  Without it a fast round trip ran the ratio to its
+# bound 3 and turned mu between 0.9 and 2.0 with the peaks unmoved.
+N_PHI_RATIO_SLOPE = 0.5
 
 
 def _n_of(tan_phi: float) -> float:
@@ -252,8 +260,10 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
     # N_phi; phi = 2 (atan(sqrt(N_phi)) - 45 deg), so d ln phi = sqrt(N_phi)/((1 + N_phi) phi) d ln N_phi
     k_phi = math.sqrt(n) / ((1 + n) * phi) if phi > 0 else 1.0
     g_n = GAMMA_SLOPES["n_phi"]
-    rows["c"] = {**rows["fc"], "mu": -dn / 2, "bond_range": GAMMA_SLOPES["fc"] - g_n / 2}
-    rows["phi"] = {"mu": k_phi * dn, "bond_range": k_phi * g_n}
+    g_r = N_PHI_RATIO_SLOPE
+    rows["c"] = {**rows["fc"], "mu": -dn / 2, "bond_range": GAMMA_SLOPES["fc"] - g_n / 2,
+                 "strength_ratio": s_r - g_r / 2}
+    rows["phi"] = {"mu": k_phi * dn, "bond_range": k_phi * g_n, "strength_ratio": k_phi * g_r}
     J = np.zeros((len(tgts), len(active)))
     for i, t in enumerate(tgts):
         if t.kind == "triaxial":
@@ -261,6 +271,7 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
             share = max(0.3, 1.0 - t.confining * n / t.lab)
             row = {k: share * v for k, v in rows["fc"].items()}
             row["mu"] = (1.0 - share) * dn
+            row["strength_ratio"] = share * s_r + (1.0 - share) * g_r
             row["bond_range"] = share * GAMMA_SLOPES["fc"] + (1.0 - share) * GAMMA_SLOPES["n_phi"]
         else:
             row = rows[t.kind]
@@ -275,7 +286,7 @@ def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: d
 # Without this, noisy smoke runs taught the Jacobian couplings such as "E_c lowers the 6 MPa peak" and a
 # step traded E (-20% predicted) for it.
 MOVES = {"sigma_cn": {"sigma_t", "fc", "triaxial", "c"},
-         "strength_ratio": {"sigma_t", "fc", "triaxial", "c"},
+         "strength_ratio": {"sigma_t", "fc", "triaxial", "c", "phi"},  # phi: N_PHI_RATIO_SLOPE
          "E_c": {"E"},
          "mu": {"fc", "triaxial", "c", "phi"}}
 
