@@ -213,7 +213,8 @@ def _nu_kk_slope(micro: dict, c: dict) -> float:
 MU_SLOPE_FLOOR = 0.3  # |d ln N_phi/d ln mu| seeded at least this (see n_phi)
 # d ln N_phi / d ln(tau_cs/sigma_cn): the biaxial peaks' slope in sigma3 rises with the strength ratio even
 # where fc no longer does (beyond the paper, whose eq. 26 ties N_phi to mu alone).  Measured by
-# benchmarks/triaxial_probe.py at smoke (2026-12-15, sigma_cn 30 MPa, kk 2, E_c 15 GPa, Rmin 0.2 mm / 2, seeds 1-3, sigma3 1 and 6 MPa):
+# benchmarks/triaxial_probe.py at smoke (2026-12-15, sigma_cn 30 MPa, kk 2, E_c 15 GPa, Rmin 0.2 mm / 2,
+# seeds 1-3, sigma3 1 and 6 MPa):
 # N_phi 2.1 / 2.1 / 3.0 / 3.7 / 5.1 at ratio 0.7 / 1 / 1.5 / 2 / 3 and mu 0.6 (2.7 / 3.0 / 3.8 / 4.3 / 4.7
 # at mu 1.7), a log-log slope of ~0.5, while mu moved it by d ln N/d ln mu 0.26 at ratio 0.7 and -0.08 at 3
 # (docs/cbm-on-yade.md, "What moves the triaxial peaks").  Without it a fast round trip ran the ratio to its
