@@ -94,6 +94,8 @@ def main(argv=None) -> int:
     ap.add_argument("--confining", default="1,6", help="MPa, comma-separated; empty for none")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--workers", type=int, default=2, help="the lab runs at a time")
+    ap.add_argument("--truth-check", action="store_true", help="also run the true micro set on the "
+                    "calibration's seeds: how close the truth itself comes to the lab values")
     ap.add_argument("rest", nargs="*", help="options passed on to slt calibrate (after --)")
     a = ap.parse_args(argv)
     micro = parse_micro(a.micro)
@@ -118,7 +120,23 @@ def main(argv=None) -> int:
               f"met {t['met']}")
     for k in ("sigma_cn", "tau_cs", "kk", "E_c", "mu", "bond_range"):
         print(f"  {k:10s} truth {micro.get(k, 0.0):.4g} found {fin.get(k, 0.0):.4g}")
+    if a.truth_check:
+        own = simulated_lab(micro, doc["final"]["seeds"], a.profile, a.out, conf, workers=a.workers)
+        errs = errors_against(own, lab)
+        print(f"  the truth on seeds {', '.join(map(str, doc['final']['seeds']))}: "
+              + ", ".join(f"{k} {v * 100:+.1f}%" for k, v in errs.items())
+              + f"; all within 10%: {all(abs(v) <= 0.10 for v in errs.values())}")
     return 0
+
+
+def errors_against(sim: dict, lab: dict) -> dict:
+    """{target name: sim/lab - 1} for two lab-value dicts (simulated_lab's form), named as the report's."""
+    out = {k: sim[k] / lab[k] - 1.0 for k in ("E", "nu", "fc") if k in lab}
+    for s, t in zip(sim["triaxial"], lab["triaxial"]):
+        out[f"triaxial@{t['confining'] / 1e6:g}MPa"] = s["peak"] / t["peak"] - 1.0
+    if "sigma_t" in lab:
+        out["sigma_t"] = sim["sigma_t"] / lab["sigma_t"] - 1.0
+    return out
 
 
 if __name__ == "__main__":

@@ -209,3 +209,13 @@ def test_specimen_scatter_scales_every_smoke_specimen_and_the_disk_floor(monkeyp
     assert KINDS["biaxial"].widths["smoke"] == pytest.approx(1.5 * before["biaxial"])
     assert scenes.MIN_DISKS["smoke"] == 450 and KINDS["ucs"].widths["fast"] == 25e-3
     assert ss.seeds_of("3-5") == [3, 4, 5] and ss.seeds_of("7") == [7]
+
+
+def test_roundtrip_errors_against_the_lab_are_named_as_the_report_names_targets():
+    from benchmarks.roundtrip import errors_against
+
+    lab = {"sigma_t": 10.0, "fc": 40.0, "E": 5.0, "nu": 0.2, "triaxial": [{"confining": 1e6, "peak": 50.0}]}
+    sim = {"sigma_t": 11.0, "fc": 36.0, "E": 5.0, "nu": 0.25, "triaxial": [{"confining": 1e6, "peak": 55.0}]}
+    got = errors_against(sim, lab)
+    assert got == pytest.approx({"E": 0.0, "nu": 0.25, "fc": -0.1, "triaxial@1MPa": 0.1, "sigma_t": 0.1})
+    assert list(got) == ["E", "nu", "fc", "triaxial@1MPa", "sigma_t"]
