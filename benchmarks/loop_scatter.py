@@ -35,6 +35,8 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import test_calibrate_solver as T  # noqa: E402
 
+from benchmarks.roundtrip import mean_lab  # noqa: E402
+
 # one seed's ln scatter at smoke, measured on 43 sets run on seeds 1 and 2 in 29 smoke calibrations
 # (benchmarks/seed_scatter.py, docs/profiles.md#seed-scatter; the peaks at 1 and 6 MPa: 0.087, 0.066), and
 # their mean ln(seed 2 / seed 1) (-0.049, -0.027) as a steady offset of seed 2's biaxial specimen
@@ -78,12 +80,7 @@ def lab_values(model: Scattered, truth: dict, n: int) -> dict:
         v = T.Model.macro(model, truth, 7)
         return {**{k: v[k] for k in ("sigma_t", "fc", "E", "nu")},
                 "triaxial": [{"confining": c, "peak": v["tx"](c)} for c in (1e6, 6e6)]}
-    labs = [model.lab(truth, seed=7 + i) for i in range(n)]
-    mean = {k: float(np.mean([x[k] for x in labs])) for k in ("sigma_t", "fc", "E", "nu")}
-    mean["triaxial"] = [{"confining": t["confining"], "peak": float(np.mean([x["triaxial"][i]["peak"] for x in labs]))}
-                        for i, t in enumerate(labs[0]["triaxial"])]
-    return mean
-
+    return mean_lab([model.lab(truth, seed=7 + i) for i in range(n)])
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

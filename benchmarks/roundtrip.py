@@ -37,6 +37,24 @@ def parse_micro(text: str) -> dict:
     return micro
 
 
+def run_test(micro: dict, kind: str, confining: float, seed: int, profile: str, out, timeout=None):
+    """One lab test of ``micro`` (a biaxial one at ``confining``) through the runner: (RunResult, its macro
+    properties, or None when the run failed).  A finished run is found by its key, never rerun."""
+    spec = scenes.test_spec(kind, micro, {"confining": confining} if kind == "biaxial" else {}, profile=profile,
+                            seed=seed)
+    res = runner.run_one(spec, out, timeout=timeout)
+    return res, (macro_properties(res.path) if res.ok else None)
+
+
+def mean_lab(labs: list[dict]) -> dict:
+    """The mean of several lab-value dicts (sigma_t, fc, E, nu and the triaxial peaks), as a lab averages
+    its specimens."""
+    mean = {k: sum(x[k] for x in labs) / len(labs) for k in ("sigma_t", "fc", "E", "nu")}
+    mean["triaxial"] = [{"confining": t["confining"], "peak": sum(x["triaxial"][i]["peak"] for x in labs)
+                         / len(labs)} for i, t in enumerate(labs[0]["triaxial"])]
+    return mean
+
+
 def simulated_lab(micro: dict, seed, profile: str, out, confinings=(1e6, 6e6), timeout=None, workers=1) -> dict:
     """The lab values (SI) the engine gives for ``micro`` on packing ``seed`` (or the mean over several
     seeds), its runs ``workers`` at a time."""
@@ -49,27 +67,18 @@ def simulated_lab(micro: dict, seed, profile: str, out, confinings=(1e6, 6e6), t
 
     def run(job):
         s, kind, conf = job
-        spec = scenes.test_spec(kind, m, {"confining": conf} if kind == "biaxial" else {}, profile=profile,
-                                seed=s)
-        res = runner.run_one(spec, out, timeout=timeout)
-        if not res.ok:
+        res, macro = run_test(m, kind, conf, s, profile, out, timeout)
+        if macro is None:
             raise SystemExit(f"roundtrip: the {kind} run of the rock failed: {res.reason} (log {res.log})")
-        return macro_properties(res.path)
+        return macro
 
     with ThreadPoolExecutor(workers) as pool:
         got = dict(zip(jobs, pool.map(run, jobs)))
-    labs = []
-    for s in seeds:
-        lab: dict = {"sigma_t": got[(s, "brazilian", 0.0)]["sigma_t"],
-                     **{k: got[(s, "ucs", 0.0)][k] for k in ("fc", "E", "nu")},
-                     "triaxial": [{"confining": c, "peak": got[(s, "biaxial", c)]["sigma1_peak"]} for c in confinings]}
-        labs.append(lab)
-    if len(labs) == 1:
-        return labs[0]
-    mean = {k: sum(x[k] for x in labs) / len(labs) for k in ("sigma_t", "fc", "E", "nu")}
-    mean["triaxial"] = [{"confining": t["confining"], "peak": sum(x["triaxial"][i]["peak"] for x in labs)
-                         / len(labs)} for i, t in enumerate(labs[0]["triaxial"])]
-    return mean
+    labs = [{"sigma_t": got[(s, "brazilian", 0.0)]["sigma_t"],
+             **{k: got[(s, "ucs", 0.0)][k] for k in ("fc", "E", "nu")},
+             "triaxial": [{"confining": c, "peak": got[(s, "biaxial", c)]["sigma1_peak"]} for c in confinings]}
+            for s in seeds]
+    return labs[0] if len(labs) == 1 else mean_lab(labs)
 
 
 def rock_yaml(name: str, micro: dict, lab: dict, path: Path, **options) -> Path:

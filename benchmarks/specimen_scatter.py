@@ -4,8 +4,8 @@ specimens scaled in width (and MIN_DISKS by the square), to say how large a spec
 
     .venv/bin/python benchmarks/specimen_scatter.py --scale 1.5 --seeds 1-8 --out /tmp/ss [--workers 2]
 
-Prints, per test, the mean, one seed's scatter (sd of ln value over the seeds) and the mean wall time of a
-run; ``--json`` writes them for docs/profiles.md.  The scaled specimens are other runs (their keys hold the
+Prints, per property, the mean, one seed's scatter (sd of ln value over the seeds) and its test's mean
+`wall_time` (the result files': YADE's stepping, import excluded); ``--json`` writes them for docs/profiles.md.  The scaled specimens are other runs (their keys hold the
 width), so nothing of the normal profiles is touched.
 """
 
@@ -15,7 +15,6 @@ import argparse
 import json
 import math
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -23,13 +22,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from slt_cli.engine import runner, scenes  # noqa: E402
+from slt_cli.engine import scenes  # noqa: E402
 from slt_cli.engine.kinds import KINDS  # noqa: E402
-from slt_cli.engine.parse import macro_properties  # noqa: E402
 
-from benchmarks.roundtrip import parse_micro  # noqa: E402
+from benchmarks.roundtrip import parse_micro, run_test  # noqa: E402
 
-TESTS = [("sigma_t", "brazilian", 0.0), ("fc", "ucs", 0.0), ("peak1", "biaxial", 1e6), ("peak6", "biaxial", 6e6)]
+# (test kind, confining stress, the properties it gives: name -> macro_properties key)
+TESTS = [("brazilian", 0.0, {"sigma_t": "sigma_t"}), ("ucs", 0.0, {"fc": "fc", "E": "E", "nu": "nu"}),
+         ("biaxial", 1e6, {"peak1": "sigma1_peak"}), ("biaxial", 6e6, {"peak6": "sigma1_peak"})]
 
 
 def scale_smoke(factor: float) -> None:
@@ -37,18 +37,6 @@ def scale_smoke(factor: float) -> None:
     for name in ("brazilian", "ucs", "biaxial", "tension", "shear"):
         KINDS[name].widths["smoke"] = round(KINDS[name].widths["smoke"] * factor, 6)
     scenes.MIN_DISKS["smoke"] = int(round(scenes.MIN_DISKS["smoke"] * factor ** 2))
-
-
-def one(micro: dict, kind: str, conf: float, seed: int, out: Path) -> dict:
-    spec = scenes.test_spec(kind, micro, {"confining": conf} if kind == "biaxial" else {}, profile="smoke",
-                            seed=seed)
-    t0 = time.time()
-    res = runner.run_one(spec, out)
-    if not res.ok:
-        return {"failed": res.reason}
-    m = macro_properties(res.path)
-    return {"value": m["sigma_t"] if kind == "brazilian" else m["fc"] if kind == "ucs" else m["sigma1_peak"],
-            "E": m.get("E"), "nu": m.get("nu"), "wall": time.time() - t0}
 
 
 def seeds_of(text: str) -> list[int]:
@@ -66,26 +54,22 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     scale_smoke(a.scale)
-    micro = {k: v for k, v in parse_micro(a.micro).items()}
-    jobs = [(name, kind, conf, s) for s in seeds_of(a.seeds) for name, kind, conf in TESTS]
+    micro = parse_micro(a.micro)
+    jobs = [(kind, conf, s) for s in seeds_of(a.seeds) for kind, conf, _ in TESTS]
     with ThreadPoolExecutor(a.workers) as pool:
-        got = list(pool.map(lambda j: one(micro, j[1], j[2], j[3], a.out), jobs))
-    rows = {}
-    for (name, _, _, s), r in zip(jobs, got):
-        rows.setdefault(name, []).append(r)
-        if name == "fc":
-            rows.setdefault("E", []).append({"value": r.get("E"), "wall": 0.0, **({"failed": r["failed"]}
-                                                                                  if "failed" in r else {})})
-            rows.setdefault("nu", []).append({"value": r.get("nu"), "wall": 0.0, **({"failed": r["failed"]}
-                                                                                    if "failed" in r else {})})
+        got = dict(zip(jobs, pool.map(lambda j: run_test(micro, *j, "smoke", a.out)[1], jobs)))
     out = {"scale": a.scale, "seeds": seeds_of(a.seeds), "tests": {}}
-    for name, rs in rows.items():
-        v = np.array([r["value"] for r in rs if "failed" not in r and r["value"]])
-        sd = float(np.std(np.log(v), ddof=1)) if len(v) > 1 else math.nan
-        wall = float(np.mean([r["wall"] for r in rs if "failed" not in r]))
-        out["tests"][name] = {"mean": float(v.mean()), "scatter": sd, "n": int(len(v)), "wall_s": wall,
-                              "failed": sum("failed" in r for r in rs)}
-        print(f"scale {a.scale:g} {name:8s} mean {v.mean():.4g} scatter {sd:.3f} (n {len(v)}) wall {wall:.1f} s")
+    for kind, conf, names in TESTS:
+        runs = [got[(kind, conf, s)] for s in seeds_of(a.seeds)]
+        done = [m for m in runs if m is not None]
+        wall = float(np.mean([m["wall_time"] for m in done])) if done else math.nan  # the result files'
+        for name, key in names.items():
+            v = np.array([m[key] for m in done if m.get(key)])
+            sd = float(np.std(np.log(v), ddof=1)) if len(v) > 1 else math.nan
+            out["tests"][name] = {"mean": float(v.mean()), "scatter": sd, "n": int(len(v)), "wall_s": wall,
+                                  "failed": len(runs) - len(done)}
+            print(f"scale {a.scale:g} {name:8s} mean {v.mean():.4g} scatter {sd:.3f} (n {len(v)}) "
+                  f"wall {wall:.1f} s")
     if a.json:
         a.json.write_text(json.dumps(out, indent=1))
     return 0

@@ -19,9 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from slt_cli.engine import runner, scenes  # noqa: E402
-from slt_cli.engine.parse import macro_properties  # noqa: E402
-
+from benchmarks.roundtrip import run_test  # noqa: E402
 from benchmarks.specimen_scatter import seeds_of  # noqa: E402
 
 BASE = {"rmin": 0.2e-3, "ratio": 2.0, "sigma_cn": 30e6, "kk": 2.0, "E_c": 15e9}
@@ -31,13 +29,10 @@ CONFINING = (1e6, 6e6)
 
 
 def value(micro: dict, kind: str, conf: float, seed: int, profile: str, out: Path) -> float:
-    spec = scenes.test_spec(kind, micro, {"confining": conf} if kind == "biaxial" else {}, profile=profile,
-                            seed=seed)
-    res = runner.run_one(spec, out)
-    if not res.ok:
+    macro = run_test(micro, kind, conf, seed, profile, out)[1]
+    if macro is None:
         return float("nan")
-    m = macro_properties(res.path)
-    return m["fc"] if kind == "ucs" else m["sigma1_peak"]
+    return macro["fc"] if kind == "ucs" else macro["sigma1_peak"]
 
 
 def main(argv=None) -> int:
