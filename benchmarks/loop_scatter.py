@@ -16,7 +16,7 @@ calibrations that met every target, the runs used and the worst error's median a
 Measured 2026-12-15 (300 calibrations each): round trips 66 met at cafcd76, 67 with the give-up margin of
 the measured scatter; the sandstone-like rock 57 and 67.  ``--sd-scale``, ``--sd`` and ``--lab-seeds`` ask
 what another scatter or lab values from several specimens would leave (200 calibrations each: none 100%,
-half smoke's 78%, smoke's 24%, fast-like 78%; docs/profiles.md, "Scatter against specimen size").
+half smoke's 78%, smoke's 24%, fast-like 78%, on 73008f0; docs/profiles.md, "Scatter against specimen size").
 """
 
 from __future__ import annotations
