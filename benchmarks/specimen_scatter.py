@@ -5,8 +5,9 @@ specimens scaled in width (and MIN_DISKS by the square), to say how large a spec
     .venv/bin/python benchmarks/specimen_scatter.py --scale 1.5 --seeds 1-8 --out /tmp/ss [--workers 2]
 
 Prints, per property, the mean, one seed's scatter (sd of ln value over the seeds) and its test's mean
-`wall_time` (the result files': YADE's stepping, import excluded); ``--json`` writes them for docs/profiles.md.  The scaled specimens are other runs (their keys hold the
-width), so nothing of the normal profiles is touched.
+`wall_time` (the result files': YADE's stepping, import excluded); ``--json`` writes them for
+docs/profiles.md.  The scaled specimens are other runs (their keys hold the width), so nothing of the
+normal profiles is touched.
 """
 
 from __future__ import annotations
