@@ -230,7 +230,9 @@ KINDS = Registry([
          strength=_shear_estimate,
          parse=_parse_shear, outputs={"tau_peak": ("tau_peak_MPa", MPA)}, summary=_sum_shear,
          peak_strain_factor=2.5, loads_width=True, loading=("normal_stress",)),
-    Kind("biaxial", aspect=2.0, widths=_widths(8e-3, 20e-3),
+    # smoke 12 mm, not 8: the smoke biaxial peaks still grew with width at 8 -> 10 -> 12 mm (sigma1 at
+    # 1 MPa / fc 0.87 -> 0.93 -> 0.99, 6 seeds; docs/profiles.md), while the UCS square is near its size
+    Kind("biaxial", aspect=2.0, widths=_widths(12e-3, 20e-3),
          strength=_biaxial_estimate,
          parse=_parse_biaxial,
          outputs={"peak_deviator": ("peak_deviator_MPa", MPA), "sigma1_peak": ("sigma1_peak_MPa", MPA)},

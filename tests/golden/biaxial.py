@@ -1,4 +1,4 @@
-# slt-spec: {"kind":"biaxial","loading":{"aspect":2.0,"confining":1000000.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.006051999999999999,"grip":0.000668,"height":0.016,"locked_stress":100000.0,"sample_time":1.007146305161271e-05,"strain_limit":0.036312,"strain_rate":6.009057441789365,"strength_est":34000000.0,"transit_time":1.007146305161271e-05,"transits_to_peak":100.0,"velocity":0.09614491906862985,"wave_speed":1588.6470434340692,"width":0.008},"seed":1}
+# slt-spec: {"kind":"biaxial","loading":{"aspect":2.0,"confining":1000000.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.006051999999999999,"grip":0.000668,"height":0.024,"locked_stress":100000.0,"sample_time":1.5107194577419062e-05,"strain_limit":0.036312,"strain_rate":4.0060382945262445,"strength_est":34000000.0,"transit_time":1.5107194577419065e-05,"transits_to_peak":100.0,"velocity":0.09614491906862987,"wave_speed":1588.6470434340692,"width":0.012},"seed":1}
 # slt-output: /slt-out/runs/fedcba9876543210/result.h5
 # slt-run-key: fedcba9876543210
 # Rendered by slt from yade_templates/biaxial.py.j2; rerun by hand with
@@ -35,7 +35,7 @@ def set_attrs(obj, values):
         obj.attrs[k] = v
 
 
-SPEC = json.loads(r'''{"kind":"biaxial","loading":{"aspect":2.0,"confining":1000000.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.006051999999999999,"grip":0.000668,"height":0.016,"locked_stress":100000.0,"sample_time":1.007146305161271e-05,"strain_limit":0.036312,"strain_rate":6.009057441789365,"strength_est":34000000.0,"transit_time":1.007146305161271e-05,"transits_to_peak":100.0,"velocity":0.09614491906862985,"wave_speed":1588.6470434340692,"width":0.008},"seed":1}''')
+SPEC = json.loads(r'''{"kind":"biaxial","loading":{"aspect":2.0,"confining":1000000.0,"elastic_only":0.0,"normal_stress":0.0},"micro":{"E_c":10000000000.0,"damping":0.7,"density":2650.0,"kk":3.5,"mu":1.7,"porosity":0.16,"ratio":1.67,"rmin":0.0002,"sigma_cn":20000000.0,"tau_cs":50000000.0},"numerics":{"dt_safety":0.7,"post_peak":0.7,"rate_factor":1.0},"packing_key":"0123456789abcdef","profile":"smoke","scene":{"E_est":5617977528.089889,"bond_gap":0.0,"eps_peak_est":0.006051999999999999,"grip":0.000668,"height":0.024,"locked_stress":100000.0,"sample_time":1.5107194577419062e-05,"strain_limit":0.036312,"strain_rate":4.0060382945262445,"strength_est":34000000.0,"transit_time":1.5107194577419065e-05,"transits_to_peak":100.0,"velocity":0.09614491906862987,"wave_speed":1588.6470434340692,"width":0.012},"seed":1}''')
 OUTPUT = "/slt-out/runs/fedcba9876543210/result.h5"
 PACKING = "/slt-out/packings/0123456789abcdef/packing.h5"
 PACKING_KEY = "0123456789abcdef"
@@ -46,14 +46,14 @@ SEED = 1
 DAMPING = 0.7              # Cundall local damping (PFC's usual 0.7)
 DT_SAFETY = 0.7          # dt = DT_SAFETY * critical dt from the real contact stiffnesses
 POST_PEAK = 0.7          # stop once the stress fell to this fraction of its peak
-STRAIN_RATE = 6.009057441789365      # 1/s, from the quasi-static criterion (slt_cli/engine/scenes.py)
-VELOCITY = 0.09614491906862985            # m/s, platen speed = STRAIN_RATE * loaded length
+STRAIN_RATE = 4.0060382945262445      # 1/s, from the quasi-static criterion (slt_cli/engine/scenes.py)
+VELOCITY = 0.09614491906862987            # m/s, platen speed = STRAIN_RATE * loaded length
 EPS_PEAK_EST = 0.006051999999999999    # rough peak strain, only for sampling and limits
 E_EST = 5617977528.089889                  # Pa, rough Young's modulus (table 9's K_E), for servo gains
 STRENGTH_EST = 34000000.0    # rough peak stress (Pa), only for the stop rule's noise floor
 STRAIN_LIMIT = 0.036312    # stop here whatever happens
-SAMPLE_TIME = 1.007146305161271e-05      # s of simulated time between rows of /series
-TRANSIT_TIME = 1.007146305161271e-05    # s, estimated P-wave transit time along the loaded length
+SAMPLE_TIME = 1.5107194577419062e-05      # s of simulated time between rows of /series
+TRANSIT_TIME = 1.5107194577419065e-05    # s, estimated P-wave transit time along the loaded length
 WAVE_SPEED = 1588.6470434340692        # m/s, estimated P-wave speed; a disk faster than half of it = divergence
 ELASTIC_ONLY = False
 KE_LIMIT = None                      # set once the disks' mass is known (see ke_limit)
