@@ -172,6 +172,35 @@ def test_stop_all_kills_running_runs_and_blocks_new_ones(fake_yade, tmp_path):  
     runner.reset_stop()
 
 
+def test_a_stop_during_popen_kills_the_run_it_did_not_see(fake_yade, tmp_path, monkeypatch):  # noqa: F811
+    # stop_all between Popen and the run's registration (another worker's Ctrl-C): the run must not be
+    # left to hang, or the executor's shutdown waits for all of it (a 120 s test_executor flake)
+    fake_yade.configure(mode="hang", kinds=["ucs"])
+    out = tmp_path / "out"
+    runner.ensure_packing(scene.make_spec("ucs"), out, template_root=TEMPLATE_ROOT, kinds=scene.KINDS)
+    started = []
+    real_popen = runner.subprocess.Popen
+
+    def popen_then_stop(*args, **kwargs):
+        proc = real_popen(*args, **kwargs)
+        started.append(proc)
+        runner.stop_all()  # sees no registered run: this one is not registered yet
+        return proc
+
+    monkeypatch.setattr(runner.subprocess, "Popen", popen_then_stop)
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(runner.RunInterrupted, match="interrupted as it started"):
+            run(scene.make_spec("ucs"), out)
+    finally:
+        runner.reset_stop()
+    assert time.monotonic() - t0 < 5
+    assert len(started) == 1 and started[0].poll() is not None  # killed, not left running
+    folder = runner.plan_run(scene.make_spec("ucs"), TEMPLATE_ROOT, scene.KINDS).folder(out)
+    assert not (folder / "result.h5").exists()
+    assert json.loads((folder / "failure.json").read_text())["reason"] == runner.INTERRUPTED
+
+
 def test_read_status_of_a_corrupt_file_is_a_failure_not_a_crash(tmp_path):
     bad = tmp_path / "result.h5"
     bad.write_bytes(b"not hdf5")

@@ -201,6 +201,10 @@ def _launch(planned: Planned, out_dir, profile: YadeProfile, timeout: float | No
             _ACTIVE[proc.pid] = proc
         try:
             try:
+                if _STOP.is_set():
+                    # stop_all ran while this thread was in Popen, before the run was registered: it
+                    # did not kill this run, and the wait below would last as long as the run
+                    raise RunInterrupted(f"run {planned.key} interrupted as it started")
                 returncode = proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
                 _kill_group(proc)
