@@ -308,6 +308,42 @@ def test_the_final_set_is_judged_on_every_seed():
     assert res.converged and abs(solver.targets[2].error(res.final.values["fc"])) <= 0.05
 
 
+class FirstReplicateWeak(Model):
+    """Seed 2 of the first set run on it is 25 % weaker in fc, of every other set as strong as seed 1: an
+    offset that does not hold from one set to the next (as at smoke)."""
+
+    def __init__(self, factor=0.75):
+        super().__init__(scale=1.0)  # the analytic candidates meet fc on seed 1
+        self.factor, self.weak = factor, None
+
+    def macro(self, m, seed):
+        v = super().macro(m, seed)
+        if seed == 2:
+            self.weak = self.weak or round(m["sigma_cn"])
+            if round(m["sigma_cn"]) == self.weak:
+                v = {**v, "fc": v["fc"] * self.factor}
+        return v
+
+
+@pytest.mark.parametrize("factor, last_chance", [(0.75, True), (1.0, False)])
+def test_the_budgets_last_runs_give_the_best_one_seed_set_its_mean(factor, last_chance):
+    # no iteration (max_iter 0), fc within 5 %: set1 meets on seed 1, is replicated and misses on its mean
+    # (-12.5 %); with that offset the brazilian candidate (+6.2 % on seed 1) is taken for the best, is
+    # replicated and misses (+6.2 %); the runs left then replicate set2, the best on its own seed (0 %),
+    # which meets on the mean.  A final set that meets every target spends nothing more.
+    model = FirstReplicateWeak(factor)
+    lab = model.lab(TRUTH)
+    solver, res = calibrate(model, lab, names=("fc",), tolerance=0.05, max_iter=0)
+    replicated = [e["set"] for e in res.log if e["stage"] == "replicate"]
+    assert res.converged and res.runs <= 30
+    if last_chance:
+        assert replicated == ["set1", "brazilian", "set2"] and res.final.name == "set2"
+        assert solver.point("set1").values["fc"] < 0.9 * lab["fc"] < 1.05 * lab["fc"] < solver.point(
+            "brazilian").values["fc"]
+    else:
+        assert replicated == ["set1"] and res.final.name == "set1"
+
+
 def test_a_one_seed_set_is_judged_as_its_mean_would_be():
     # the sets run on both seeds show seed 2's packing 10 % weaker in fc: a set run on seed 1 only is
     # ranked (and a converged stop judged) with that offset, so a seed-1 set at +8 % is not "met"

@@ -108,11 +108,27 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
             and (used + replicate_cost <= budget or not on_mean)):
         replicate(fin, "is the best set")
     fin = solver.final(seeds=len(seeds))
+    other = last_chance(solver, seeds)
+    if fin is not None and not solver.kept_met(fin) and other is not None and used + replicate_cost <= budget:
+        # runs left that no iteration fits, and the final set misses a kept target: the best set known on
+        # one seed only gets its mean, since a one-seed set is ranked with the offsets of other sets,
+        # which are not steady at smoke (a round trip's set at fc -2% on seed 1 lost to one at -12%)
+        replicate(other, "is the best set not yet run on every seed (the budget's last runs)")
+        fin = solver.final(seeds=len(seeds))
     converged = fin is not None and _met(solver, fin)
     if converged:
         stop = "converged: every target within the tolerance" + (
             f" on the mean of seeds {', '.join(map(str, fin.seeds))}" if len(fin.seeds) > 1 else "")
     return LoopResult(fin, converged, stop, n, used, log)
+
+
+def last_chance(solver: Solver, seeds: tuple) -> Point | None:
+    """The complete set not yet run on every seed that ranks best on its own seed's values, or None.
+
+    Without the seed offsets: they ranked the final set first, and this is the hedge for when the
+    offsets of the sets replicated so far do not hold for the others."""
+    pool = [p for p in solver.points if solver.complete(p) and len(p.seeds) < len(seeds)]
+    return min(pool, key=lambda p: solver.rank(p, offsets={})) if pool else None
 
 
 def _replicate(solver: Solver, evaluate: Evaluate, p: Point, seeds: tuple, cost) -> int:

@@ -175,10 +175,11 @@ class Solver:
             return r
         return r + (self.seed_offsets() if offsets is None else offsets).get(t.name, 0.0)
 
-    def residuals(self, p: Point, predict: bool = True) -> np.ndarray:
-        """ln errors at ``p``; a target not simulated there is predicted from the nearest point that has it."""
+    def residuals(self, p: Point, predict: bool = True, offsets: dict | None = None) -> np.ndarray:
+        """ln errors at ``p``; a target not simulated there is predicted from the nearest point that has it.
+        ``offsets``: the seed offsets a one-seed set carries (default: those measured, ``seed_offsets``)."""
         out = np.full(len(self.targets), np.nan)
-        off = self.seed_offsets()
+        off = self.seed_offsets() if offsets is None else offsets
         for i, t in enumerate(self.targets):
             r = self.res(p, t, off)
             if r is None and predict:
@@ -193,14 +194,14 @@ class Solver:
         g = self.given_up if given_up is None else given_up
         return np.array([W_GIVEN_UP if t.name in g else 1.0 for t in self.targets])
 
-    def rank(self, p: Point) -> tuple:
+    def rank(self, p: Point, offsets: dict | None = None) -> tuple:
         """How good a set is, lexicographically: the kept targets' worst excess over the tolerance; then,
         among sets meeting every kept target, the given-up targets' errors; then the kept targets' sum of
         squares.  A given-up target only ranks sets that all meet every kept target, so it is never the
         reason another target's best set loses (as base of the next step or as the final set)."""
         if p.failed:
             return (math.inf, math.inf, math.inf)
-        r = self.residuals(p)
+        r = self.residuals(p, offsets=offsets)
         kept = [i for i, t in enumerate(self.targets) if t.name not in self.given_up and not math.isnan(r[i])]
         given = [i for i, t in enumerate(self.targets) if t.name in self.given_up and not math.isnan(r[i])]
         excess = max((max(0.0, abs(math.expm1(r[i])) - self.tol) for i in kept), default=0.0)
