@@ -437,13 +437,47 @@ def test_a_miss_within_the_seeds_spread_says_so():
     # sigma_t +30 % with seeds 1 % apart: a plain miss
     fin = Point("iter3", {}, np.zeros(1), {"E": 9e9, "fc": 71.7e6, "sigma_t": 7.8e6}, seeds=(1, 2),
                 spread={"E": 0.0, "fc": 7.7e6, "sigma_t": 0.039e6})
-    v = NS(s=NS(tolerance=0.1), solver=NS(targets=tg, given_up={}), names=["E", "fc", "sigma_t"])
+    v = NS(s=NS(tolerance=0.1), solver=NS(targets=tg, given_up={}, traded={}), names=["E", "fc", "sigma_t"])
     res = NS(final=fin, stop_reason="run budget (30) reached")
     out = targets_table(v, res, None)
     assert out["E"]["met"] and out["E"]["why"] == "within ±10%"
     assert out["fc"]["why"].startswith("missed by +12%, less beyond the tolerance than its seeds' spread (±10.7%")
     assert out["fc"]["why"].endswith("; run budget (30) reached")
     assert out["sigma_t"]["why"] == "missed by +30%: run budget (30) reached"
+
+
+def test_when_no_set_meets_every_target_the_final_set_follows_the_priority():
+    # a smoke round trip: iter2 met E, fc (and the peaks) and missed sigma_t by +20 %; iter3 brought
+    # sigma_t to +5 % by missing fc by -12 %.  The worst excess alone picks iter3; the priority (sigma_t
+    # last) picks iter2 and says sigma_t was traded.  A one-seed set never enters the choice.
+    from types import SimpleNamespace as NS
+
+    from slt_cli.calibrate.summary import targets_table
+    lab = {"sigma_t": 10e6, "fc": 50e6, "E": 9e9, "nu": 0.2, "triaxial": []}
+    tg = targets(lab, ("E", "fc", "sigma_t"))
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=False)
+    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
+    x = to_x(start, act)
+
+    def pt(name, fc, st, seeds=(1, 2)):
+        vals = {"E": 9e9, "fc": fc, "sigma_t": st}
+        return Point(name, start, x, vals, seeds=seeds, per_seed={k: vals for k in seeds})
+
+    s.add(pt("iter2", 50.5e6, 12.0e6))
+    s.add(pt("iter3", 44.0e6, 10.5e6))
+    s.add(pt("iter4", 50e6, 10e6, seeds=(1,)))  # meets all on one seed: not a mean
+    assert min((p for p in s.points if len(p.seeds) == 2), key=s.rank).name == "iter3"
+    assert s.final(seeds=2).name == "iter3" and s.traded == {}  # the loop's own choices: the minimax
+    fin = s.final(seeds=2, by_priority=True)
+    assert fin.name == "iter2" and set(s.traded) == {"sigma_t"}
+    assert "together with E, fc" in s.traded["sigma_t"]
+    v = NS(s=NS(tolerance=0.1), solver=s, names=["E", "fc", "sigma_t"])
+    out = targets_table(v, NS(final=fin, stop_reason="run budget (30) reached"), None)
+    assert out["fc"]["met"] and not out["sigma_t"]["met"]
+    assert out["sigma_t"]["why"].startswith("missed by +20%, traded by priority (E, fc, sigma_t): no set run")
+    s.add(pt("iter5", 50e6, 10.2e6))  # a set meeting every target: nothing is traded
+    assert s.final(seeds=2, by_priority=True).name == "iter5" and s.traded == {}
 
 
 def test_a_lever_on_its_bound_in_the_final_set_is_a_warning():

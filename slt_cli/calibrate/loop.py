@@ -114,7 +114,7 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
         # one seed only gets its mean, since a one-seed set is ranked with the offsets of other sets,
         # which are not steady at smoke (a round trip's set at fc -2% on seed 1 lost to one at -12%)
         replicate(other, "is the best set not yet run on every seed (the budget's last runs)")
-        fin = solver.final(seeds=len(seeds))
+    fin = solver.final(seeds=len(seeds), by_priority=True)
     converged = fin is not None and _met(solver, fin)
     if converged:
         stop = "converged: every target within the tolerance" + (

@@ -47,7 +47,8 @@ def target_rows(doc: dict) -> list[list[str]]:
             sim += f" ± {_fmt(t['kind'], t['spread']).split()[0]}"
         err = "—" if t["error"] is None else f"{t['error'] * 100:+.1f}%"
         rows.append([_label(name), _fmt(t["kind"], t["lab"]), sim, err,
-                     "yes" if t["met"] else ("no (given up)" if t["given_up"] else "no")])
+                     "yes" if t["met"] else ("no (given up)" if t["given_up"] else
+                                             "no (traded by priority)" if t.get("traded") else "no")])
     return rows
 
 

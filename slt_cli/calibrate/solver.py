@@ -39,6 +39,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from . import scatter
+from .final import final_set
 from .levers import Lever, Target, clip_jacobian, moves
 
 W_GIVEN_UP = 0.3     # weight of a given-up target once the kept ones are met: spare levers reduce its error
@@ -111,6 +112,7 @@ class Solver:
         self.points: list[Point] = []
         self.radius = 1.0
         self.given_up: dict = {}
+        self.traded: dict = {}            # kept targets the final set misses by priority (final.py)
         self.sticky: dict = {}            # given up with every lever free: given up for good (analyse)
         self.events: list[str] = []
 
@@ -194,7 +196,7 @@ class Solver:
         g = self.given_up if given_up is None else given_up
         return np.array([W_GIVEN_UP if t.name in g else 1.0 for t in self.targets])
 
-    def rank(self, p: Point, offsets: dict | None = None) -> tuple:
+    def rank(self, p: Point, offsets: dict | None = None, given_up: dict | None = None) -> tuple:
         """How good a set is, lexicographically: the kept targets' worst excess over the tolerance; then,
         among sets meeting every kept target, the given-up targets' errors; then the kept targets' sum of
         squares.  A given-up target only ranks sets that all meet every kept target, so it is never the
@@ -202,8 +204,9 @@ class Solver:
         if p.failed:
             return (math.inf, math.inf, math.inf)
         r = self.residuals(p, offsets=offsets)
-        kept = [i for i, t in enumerate(self.targets) if t.name not in self.given_up and not math.isnan(r[i])]
-        given = [i for i, t in enumerate(self.targets) if t.name in self.given_up and not math.isnan(r[i])]
+        g = self.given_up if given_up is None else given_up
+        kept = [i for i, t in enumerate(self.targets) if t.name not in g and not math.isnan(r[i])]
+        given = [i for i, t in enumerate(self.targets) if t.name in g and not math.isnan(r[i])]
         excess = max((max(0.0, abs(math.expm1(r[i])) - self.tol) for i in kept), default=0.0)
         return (excess, sum(abs(r[i]) for i in given) if excess == 0 else 0.0,
                 float(np.sum(r[kept] ** 2)) if kept else math.inf)
@@ -388,10 +391,9 @@ class Solver:
     def complete(self, p: Point) -> bool:
         return not p.failed and all(p.residual(t) is not None for t in self.targets)
 
-    def final(self, seeds: int = 1) -> Point | None:
-        """The set to report, by ``rank``: the kept targets decide, given-up targets rank only sets that
-        meet every kept one.  Sets run on ``seeds`` seeds or more come first: the tolerance is judged on
-        a mean over the seeds, never on one seed's values."""
-        pool = [p for p in self.points if self.complete(p)] or [p for p in self.points if not p.failed]
-        pool = [p for p in pool if len(p.seeds) >= seeds] or pool
-        return min(pool, key=self.rank) if pool else None
+    def final(self, seeds: int = 1, by_priority: bool = False) -> Point | None:
+        """The best set (``final.final_set``); ``by_priority``: the one to report, the kept targets it
+        misses by priority in ``traded``."""
+        p, traded = final_set(self, seeds, by_priority)
+        self.traded = traded if by_priority else self.traded
+        return p

@@ -45,6 +45,9 @@ def _why(t, err, met, v, res, diag, spread=None) -> str:
     if given:
         extra = f"; {diag['text']}" if diag and t.kind in ("sigma_t", "fc") else ""
         return f"out of reach, given up (priority {', '.join(v.names)}): {given}{extra}"
+    traded = v.solver.traded.get(t.name)
+    if traded:
+        return f"missed by {_pct(err)}, traded by priority ({', '.join(v.names)}): {traded}; {res.stop_reason}"
     if spread and abs(err) - tol <= spread:
         # the miss is smaller than the seeds' scatter: the mean is not known to within the miss
         seeds = ", ".join(map(str, res.final.seeds))
@@ -64,6 +67,7 @@ def targets_table(v, res, diag) -> dict:
         rel = spread / abs(sim) if spread and sim else None
         out[t.name] = {"kind": t.kind, "lab": t.lab, "simulated": sim, "error": err, "met": met,
                        "spread": spread, "given_up": t.name in v.solver.given_up,
+                       "traded": t.name in v.solver.traded and not met,
                        "why": _why(t, err, met, v, res, diag, rel)}
     return out
 
