@@ -51,12 +51,12 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
     n, stop = 0, None
     replicate_cost = cost(True, len(seeds) - 1)
 
-    def replicate(p: Point, why: str) -> None:
-        nonlocal used
+    def replicate(p: Point, why: str) -> int:
+        """Run p on the other seeds; the runs it took."""
         progress(f"{p.name} {why} on seed {p.seeds[0]}: replicating on seeds "
                  f"{', '.join(map(str, seeds[len(p.seeds):]))}")
-        used += _replicate(solver, evaluate, p, seeds, cost)
         log.append({"stage": "replicate", "set": p.name, "seeds": list(seeds)})
+        return _replicate(solver, evaluate, p, seeds, cost)
 
     while stop is None:
         prop = solver.propose()
@@ -72,14 +72,14 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
             fin = solver.final()
             if (prop.reason.startswith("converged") and fin is not None and len(fin.seeds) < len(seeds)
                     and used + replicate_cost <= budget):
-                replicate(fin, "meets every target")
+                used += replicate(fin, "meets every target")
                 continue
             stop = prop.reason
             log.append({"stage": "stop", "reason": stop, **_analysis(prop.analysis)})
             break
         if solver.kept_met(prop.base) and len(prop.base.seeds) < len(seeds) and used + replicate_cost <= budget:
             # a set meeting every kept target on one seed: known on the mean before the search goes on
-            replicate(prop.base, "meets every kept target")
+            used += replicate(prop.base, "meets every kept target")
             continue
         step_cost = cost(True, 1) + replicate_cost
         if n >= max_iter:
@@ -99,27 +99,36 @@ def run_loop(solver: Solver, evaluate: Evaluate, candidates: list[tuple[str, dic
         log.append({"stage": f"iteration {n}", "set": p.name, "from": prop.base.name, "micro": micro,
                     "failed": p.failed, "radius": solver.radius,
                     "predicted": prop.predicted, **_analysis(prop.analysis)})
-    fin = solver.final()
-    if fin is not None and not solver.complete(fin):  # e.g. max_iter 0: the biaxial tests still belong to it
-        used += cost(True, 1) - cost(False, 1)
-        _refresh(solver, fin, evaluate(fin.name, fin.micro, base=fin.base, seeds=fin.seeds or first, full=True))
-    on_mean = any(len(p.seeds) >= len(seeds) and solver.complete(p) for p in solver.points)
-    if (fin is not None and not fin.failed and len(fin.seeds) < len(seeds)
-            and (used + replicate_cost <= budget or not on_mean)):
-        replicate(fin, "is the best set")
-    fin = solver.final(seeds=len(seeds))
-    other = last_chance(solver, seeds)
-    if fin is not None and not solver.kept_met(fin) and other is not None and used + replicate_cost <= budget:
-        # runs left that no iteration fits, and the final set misses a kept target: the best set known on
-        # one seed only gets its mean, since a one-seed set is ranked with the offsets of other sets,
-        # which are not steady at smoke (a round trip's set at fc -2% on seed 1 lost to one at -12%)
-        replicate(other, "is the best set not yet run on every seed (the budget's last runs)")
-    fin = solver.final(seeds=len(seeds), by_priority=True)
+    fin, used = _finish(solver, evaluate, seeds, used, budget, cost, replicate)
     converged = fin is not None and _met(solver, fin)
     if converged:
         stop = "converged: every target within the tolerance" + (
             f" on the mean of seeds {', '.join(map(str, fin.seeds))}" if len(fin.seeds) > 1 else "")
     return LoopResult(fin, converged, stop, n, used, log)
+
+
+def _finish(solver: Solver, evaluate: Evaluate, seeds: tuple, used: int, budget: int, cost,
+            replicate: Callable[[Point, str], int]) -> tuple[Point | None, int]:
+    """After the search: the best set completed and run on every seed, a last replicate with the runs
+    left, then the set to report (by priority); (it, the runs used)."""
+    replicate_cost = cost(True, len(seeds) - 1)
+    fin = solver.final()
+    if fin is not None and not solver.complete(fin):  # e.g. max_iter 0: the biaxial tests still belong to it
+        used += cost(True, 1) - cost(False, 1)
+        _refresh(solver, fin, evaluate(fin.name, fin.micro, base=fin.base, seeds=fin.seeds or seeds[:1],
+                                       full=True))
+    on_mean = any(len(p.seeds) >= len(seeds) and solver.complete(p) for p in solver.points)
+    if (fin is not None and not fin.failed and len(fin.seeds) < len(seeds)
+            and (used + replicate_cost <= budget or not on_mean)):
+        used += replicate(fin, "is the best set")
+    fin = solver.final(seeds=len(seeds))
+    other = last_chance(solver, seeds)
+    if fin is not None and not solver.kept_met(fin) and other is not None and used + replicate_cost <= budget:
+        # runs left that no iteration fits, and the final set misses a kept target: the best set known on
+        # one seed only gets its mean, since one-seed sets are ranked with other sets' seed offsets,
+        # which do not hold from set to set at smoke
+        used += replicate(other, "is the best set not yet run on every seed (the budget's last runs)")
+    return solver.final(seeds=len(seeds), by_priority=True), used
 
 
 def last_chance(solver: Solver, seeds: tuple) -> Point | None:
