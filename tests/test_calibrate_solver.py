@@ -344,15 +344,20 @@ def test_the_budgets_last_runs_give_the_best_one_seed_set_its_mean(factor, last_
         assert replicated == ["set1"] and res.final.name == "set1"
 
 
+def _seeded_solver(lab, names, triaxial=False):
+    """A solver on ``lab``'s targets ``names``, its Jacobian seeded at a fixed start: (solver, targets,
+    start, levers, start's x)."""
+    tg = targets(lab, names)
+    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
+    act = levers(start, triaxial=triaxial)
+    return Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1), tg, start, act, to_x(start, act)
+
+
 def test_a_one_seed_set_is_judged_as_its_mean_would_be():
     # the sets run on both seeds show seed 2's packing 10 % weaker in fc: a set run on seed 1 only is
     # ranked (and a converged stop judged) with that offset, so a seed-1 set at +8 % is not "met"
     lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}
-    tg = targets(lab, ("E", "nu", "fc"))
-    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
-    act = levers(start, triaxial=False)
-    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
-    x = to_x(start, act)
+    s, tg, start, _, x = _seeded_solver(lab, ("E", "nu", "fc"))
     both = Point("a", start, x, {"fc": 57e6, "E": 9e9, "nu": 0.2}, seeds=(1, 2),
                  per_seed={1: {"fc": 60e6, "E": 9e9, "nu": 0.2}, 2: {"fc": 54e6, "E": 9e9, "nu": 0.2}})
     one = Point("b", start, x + 0.1, {"fc": 64e6, "E": 9e9, "nu": 0.2}, seeds=(1,), per_seed={1: {"fc": 64e6}})
@@ -369,12 +374,8 @@ def test_the_secant_update_fits_only_the_levers_that_move_a_target():
     # E scatters between sets that differ in sigma_cn and mu only (seed noise): the update must not learn
     # "sigma_cn moves E" (a step would then trade E for a strength target); kk's effect on E it may learn
     lab = {"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": [{"confining": 6e6, "peak": 95e6}]}
-    tg = targets(lab, ("E", "nu", "fc", "triaxial"))
-    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
-    act = levers(start, triaxial=True)
-    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
+    s, tg, start, act, x = _seeded_solver(lab, ("E", "nu", "fc", "triaxial"), triaxial=True)
     col = {lv.name: j for j, lv in enumerate(act)}
-    x = to_x(start, act)
     vals = {"E": 9e9, "nu": 0.2, "fc": 64e6, "triaxial@6MPa": 90e6}
     s.add(Point("a", start, x, vals))
     dx = np.zeros(len(act))
@@ -454,11 +455,7 @@ def test_when_no_set_meets_every_target_the_final_set_follows_the_priority():
 
     from slt_cli.calibrate.summary import targets_table
     lab = {"sigma_t": 10e6, "fc": 50e6, "E": 9e9, "nu": 0.2, "triaxial": []}
-    tg = targets(lab, ("E", "fc", "sigma_t"))
-    start = {"sigma_cn": 40e6, "tau_cs": 80e6, "E_c": 10e9, "kk": 2.0, "mu": 1.7}
-    act = levers(start, triaxial=False)
-    s = Solver(tg, act, seed_jacobian(start, tg, act, COEFS), 0.1)
-    x = to_x(start, act)
+    s, _, start, _, x = _seeded_solver(lab, ("E", "fc", "sigma_t"))
 
     def pt(name, fc, st, seeds=(1, 2)):
         vals = {"E": 9e9, "fc": fc, "sigma_t": st}

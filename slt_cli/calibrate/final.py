@@ -30,7 +30,7 @@ def final_set(solver, seeds: int = 1, by_priority: bool = False):
     kept = [t.name for t in solver.targets if t.name not in solver.given_up]
     for k in range(len(kept) - 1, 0, -1):
         given = {**solver.given_up, **{n: "traded" for n in kept[k:]}}
-        meets = [p for p in pool if not p.failed and solver.rank(p, given_up=given)[0] == 0]
+        meets = [p for p in pool if solver.rank(p, given_up=given)[0] == 0]  # a failed set ranks inf
         if meets:
             chosen = min(meets, key=lambda p: solver.rank(p, given_up=given))
             why = (f"no set run on {seeds} seed(s) met it together with {', '.join(kept[:k])}, which come "

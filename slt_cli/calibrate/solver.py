@@ -392,8 +392,8 @@ class Solver:
         return not p.failed and all(p.residual(t) is not None for t in self.targets)
 
     def final(self, seeds: int = 1, by_priority: bool = False) -> Point | None:
-        """The best set (``final.final_set``); ``by_priority``: the one to report, the kept targets it
-        misses by priority in ``traded``."""
+        """The best set (``final.final_set``); ``by_priority``: the set to report (and ``traded``)."""
         p, traded = final_set(self, seeds, by_priority)
-        self.traded = traded if by_priority else self.traded
+        if by_priority:
+            self.traded = traded
         return p
