@@ -68,3 +68,23 @@ def test_a_long_bond_range_costs_what_the_map_measured(measured):
     plain, _ = model.run_cost(scenes.test_spec("ucs", profile="smoke"))
     far, how = model.run_cost(scenes.test_spec("ucs", {"bond_range": 1.0}, profile="smoke"))
     assert far == pytest.approx(6.0 * plain, rel=0.05) and "bond range 1" in how
+
+
+def test_the_analytic_mode_prints_the_start_the_simulation_runs(measured):
+    # the sets --analytic shows after the bond range's rescaling are the ones the loop's candidates run
+    from slt_cli import inputs, lookup, paths
+    from slt_cli.calibrate import analytic, report, verify
+
+    inp = inputs.load(paths.EXAMPLES / "sandstone.yaml")
+    inp = inp.model_copy(update={"options": inp.options.model_copy(update={"profile": "smoke"})})
+    start = analytic.calibrate_analytic(inp, lookup.load("paper"))
+    gamma = start.start["bond_range"]
+    assert gamma == levers.auto_bond_range({"fc": 64e6, "sigma_t": 5.99e6}, "smoke") > 0
+    loop = verify.Verification(inp, start, verify.Settings(profile="smoke"))
+    assert list(start.start["sets"].items()) == loop.candidates()
+    f = reach.factors(gamma, "smoke")
+    set1 = start.start["sets"]["set1"]
+    assert set1["sigma_cn"] == pytest.approx(start.candidate("set1").sigma_cn / f["fc"], rel=1e-4)
+    assert set1["E_c"] == pytest.approx(start.E_c / f["E"], rel=1e-4)
+    text = report.render(start)
+    assert f"starts at bond range {gamma:g}" in text and "E_c" in text.split("starts at bond range")[1]

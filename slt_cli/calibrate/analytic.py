@@ -18,7 +18,7 @@ from ..errors import InputError, TableError
 from ..inputs import CalibrationInput
 from ..lookup import Lookup, TableSet
 from . import reach
-from .levers import FC_SIGMA_T_AT_GAMMA0
+from .levers import FC_SIGMA_T_AT_GAMMA0, auto_bond_range, round_sig
 
 SR_TENSILE = 2.0  # tau_cs/sigma_cn of the eq. 12 branch (table 8's eq. 12 rows; paper's set 1)
 SR_SHEAR = 1.0  # tau_cs/sigma_cn of the eq. 13 branch used in step 5 (paper's set 2)
@@ -84,6 +84,7 @@ class AnalyticResult:
     notes: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)  # coefficients read beyond the tables (nearest cells)
     reach: list[str] = field(default_factory=list)  # what the lab's fc/sigma_t asks of the model (reach.py)
+    start: dict = field(default_factory=dict)  # what the simulation starts from (simulation_start)
 
     def candidate(self, name: str) -> Candidate | None:
         return next((c for c in self.candidates if c.name == name), None)
@@ -99,6 +100,7 @@ class AnalyticResult:
             "notes": self.notes,
             "warnings": self.warnings,
             "reach": self.reach,
+            "start": self.start,
         }
 
 
@@ -236,6 +238,38 @@ def reach_warnings(inp: CalibrationInput) -> list[str]:
     return []
 
 
+def start_gamma(bond_range, lab: dict, profile: str) -> float:
+    """The bond range the simulated candidates run at: the given one, or where auto starts (the measured map)."""
+    return bond_range if bond_range != "auto" else auto_bond_range(lab, profile)
+
+
+def simulation_start(result: AnalyticResult, gamma: float, profile: str, bias=None) -> list[tuple[str, dict]]:
+    """The micro sets the simulation starts from: the analytic candidates, at a bond range gamma > 0 their
+    strengths and E_c divided by the measured map's factors at gamma (reach.factors: the tables hold gamma 0
+    only); ``bias`` (approach.Bias): a cheaper profile's sets aim at lab / bias."""
+    f = dict(reach.factors(gamma, profile))
+    if bias is not None:
+        f = {k: v * bias.factor(k) for k, v in f.items()}
+    out = []
+    for c in result.candidates:
+        strength = 1.0 / f["sigma_t" if c.equation == "11" else "fc"]
+        micro = {"rmin": result.rmin, "ratio": result.ratio, "sigma_cn": c.sigma_cn * strength,
+                 "tau_cs": c.tau_cs * strength, "kk": result.kk, "E_c": result.E_c / f["E"], "mu": result.mu}
+        micro = {k: round_sig(v) for k, v in micro.items()}
+        if gamma:
+            micro["bond_range"] = gamma
+        out.append((c.name, micro))
+    return out
+
+
+def _start_record(result: AnalyticResult, inp: CalibrationInput) -> dict:
+    o = inp.options
+    lab = {"fc": inp.lab.ucs, "sigma_t": inp.lab.brazilian_tensile_strength}
+    gamma = start_gamma(o.bond_range, lab, o.profile)
+    return {"profile": o.profile, "bond_range": gamma, "factors": dict(reach.factors(gamma, o.profile)),
+            "sets": {name: micro for name, micro in simulation_start(result, gamma, o.profile)}}
+
+
 def calibrate_analytic(inp: CalibrationInput, tables: TableSet) -> AnalyticResult:
     """Section 4 steps 1-5 for ``inp`` with coefficients from ``tables``."""
     p = inp.particles
@@ -258,9 +292,11 @@ def calibrate_analytic(inp: CalibrationInput, tables: TableSet) -> AnalyticResul
     ]
     for name, why in unavailable.items():
         notes.append(f"{name}: not available ({why})")
-    return AnalyticResult(
+    result = AnalyticResult(
         warnings=table_warnings(provenance), reach=reach_warnings(inp),
         name=inp.name, tables=tables.name, rmin=p.rmin, ratio=p.ratio, RR=rr(p.ratio), kk=kk, E_c=E_c,
         mu=inp.options.mu, h_u=h_u, candidates=candidates, provenance=provenance,
         unavailable=unavailable, notes=notes,
     )
+    result.start = _start_record(result, inp)
+    return result

@@ -48,6 +48,25 @@ def _fmt_q(name: str, x: float | None) -> str:
     return f"{x:.4g}"
 
 
+def _start_lines(r: AnalyticResult) -> list[str]:
+    """What the simulation starts from: the candidates after the bond range's rescaling."""
+    st = r.start
+    if not st:
+        return []
+    g = st["bond_range"]
+    if not g:
+        return [f"  the simulation ({st['profile']} profile) starts from these sets, bond range 0"]
+    f = st["factors"]
+    head = (f"the simulation ({st['profile']} profile) starts at bond range {g:g}: the tables hold bond range 0, "
+            f"so the strengths are divided by the measured map's sigma_t x{f['sigma_t']:.3g} (eq. 11's set) or "
+            f"fc x{f['fc']:.3g} (the others) and E_c by E x{f['E']:.3g}:")
+    out = textwrap.wrap(head, width=100, initial_indent="  ", subsequent_indent="    ")
+    for name, m in st["sets"].items():
+        out.append(f"    {name:<9} sigma_cn {fmt_mpa(m['sigma_cn']):>11}  tau_cs {fmt_mpa(m['tau_cs']):>11}  "
+                   f"E_c {fmt_gpa(m['E_c'])}")
+    return out
+
+
 def render(result: AnalyticResult, comparison: dict | None = None) -> str:
     r, p = result, result.provenance
     out = [f"{r.name}: analytic calibration (tables: {r.tables})",
@@ -64,6 +83,7 @@ def render(result: AnalyticResult, comparison: dict | None = None) -> str:
         out.append(f"              from {_coef_line(p[c.name])}")
     for name, why in r.unavailable.items():
         out.append(f"    {name:<9} not available: {why}")
+    out += _start_lines(r)
     if comparison:
         out.append("  compared with the paper (section 4, table 14):")
         out.append(f"    {'quantity':<28}{'ours':>14}{'paper':>14}{'diff':>9}")

@@ -27,8 +27,7 @@ from ..errors import InputError, SetupError, TableError
 from ..inputs import CalibrationInput
 from ..paths import DEFAULT_OUT
 from . import levers as L
-from . import reach
-from .analytic import AnalyticResult
+from .analytic import AnalyticResult, simulation_start, start_gamma
 from .loop import make_solver, run_loop
 from .solver import Point
 
@@ -294,25 +293,11 @@ class Verification:
         gamma = 0 only.  ``profile``, ``bias`` (approach.Bias): the sets a cheaper profile starts from, their
         strengths and E_c divided by its bias to the target profile (it aims at lab / bias)."""
         profile = profile or self.s.profile
-        g = self.gamma_start(profile)
-        f = dict(reach.factors(g, profile))
-        if bias is not None:
-            f = {k: v * bias.factor(k) for k, v in f.items()}
-        out = []
-        for c in self.start.candidates:
-            strength = 1.0 / f["sigma_t" if c.equation == "11" else "fc"]
-            micro = {"rmin": self.start.rmin, "ratio": self.start.ratio, "sigma_cn": c.sigma_cn * strength,
-                     "tau_cs": c.tau_cs * strength, "kk": self.start.kk,
-                     "E_c": self.start.E_c / f["E"], "mu": self.start.mu}
-            if g:
-                micro["bond_range"] = g
-            out.append((c.name, {k: (L.round_sig(v) if k != "bond_range" else v) for k, v in micro.items()}))
-        return out
+        return simulation_start(self.start, self.gamma_start(profile), profile, bias)
 
     def gamma_start(self, profile: str | None = None) -> float:
         """The bond range the candidates are run at: the given one, or where auto starts (the measured map)."""
-        return (self.s.bond_range if self.s.bond_range != "auto"
-                else L.auto_bond_range(self.lab, profile or self.s.profile))
+        return start_gamma(self.s.bond_range, self.lab, profile or self.s.profile)
 
     def run(self) -> dict:
         from ..lookup import load as load_tables

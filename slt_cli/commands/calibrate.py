@@ -136,8 +136,10 @@ def calibrate(ctx, file, analytic, dry_run, as_json, tables_opt, profile, seed, 
     if not analytic:
         _check_specimens(inp, file, profile or inp.options.profile)
     tables = _tables(inp, file, tables_opt, profile or inp.options.profile)
-    if analytic:
-        _analytic(inp, tables, file, as_json)
+    if analytic:  # the start it prints is the simulation's at the profile and bond range given here
+        o = inp.options.model_copy(update={k: v for k, v in (("profile", profile), ("bond_range", bond_range))
+                                           if v is not None})
+        _analytic(inp.model_copy(update={"options": o}), tables, file, as_json)
         return
 
     from ..calibrate import verify as V
