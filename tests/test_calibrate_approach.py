@@ -74,3 +74,25 @@ def test_no_approach_is_the_plain_loop_at_the_target_profile(fake, tmp_path):
 def test_an_approach_option_is_checked(fake, tmp_path):
     res = run(synthetic_yaml(tmp_path, TRUTH2, profile="fast", approach="tiny"), "--out", str(tmp_path / "o"))
     assert res.exit_code == 2 and "approach" in res.output and "Traceback" not in res.output
+
+
+def test_the_dry_run_of_an_approach_lists_the_cheap_candidates_and_bounds_both_profiles(fake, tmp_path):
+    # the dry run's candidates are the runs the approach starts with, and its bounds hold what it ran
+    fake.configure(bias={}, modelled=True)
+    f, out = synthetic_yaml(tmp_path, TRUTH2, profile="fast"), str(tmp_path / "out")
+    res = run(f, "--out", out, "--approach", "smoke", "--dry-run", "--json")
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    assert not fake.calls() and d["approach"]["profile"] == "smoke"
+    assert all(c["set"].startswith("smoke:") for c in d["candidates"])
+    runs = d["runs"]
+    assert runs["at_least_by_profile"] == {"smoke": 6, "fast": 8}
+    assert runs["at_most_by_profile"]["fast"] <= 30
+    doc = json.loads(run(f, "--out", out, "--approach", "smoke", "--json").stdout)
+    launched = [c for c in fake.calls() if c["kind"] != "packing"]
+    assert all(any(f"/{c['key']}/" in r["output"] for r in launched) for c in d["candidates"])
+    by = doc["counts"]["by_profile"]
+    for p in ("smoke", "fast"):
+        assert runs["at_least_by_profile"][p] <= by[p]["runs"] <= runs["at_most_by_profile"][p], p
+    text = run(f, "--out", out, "--approach", "smoke", "--dry-run").stdout
+    assert "the loop at smoke aiming at lab / the measured bias" in text and "6 runs, 6 done" in text
