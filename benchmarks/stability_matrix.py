@@ -5,7 +5,9 @@ every run with the default numerics.  Resumable: runs are found by their keys in
         --markdown docs/stability.md [--workers 1] [--quick]
 
 Writes one CSV row per run (the case, its test, seed, status, reason, the test's macro values, ejected
-disks, wall time) and the tables of docs/stability.md from it.
+disks, wall time) and the tables of docs/stability.md from it.  The rows of --csv that are ok are kept as
+they are (the committed record; the run folders of another machine need not be here): only the cases the
+CSV lacks, or that failed there, run.
 """
 
 from __future__ import annotations
@@ -31,8 +33,6 @@ SEEDS = (1, 2)
 EXTREMES = {"kk=1": {"kk": 1.0}, "kk=10": {"kk": 10.0}, "mu=0": {"mu": 0.0}, "mu=5": {"mu": 5.0},
             "tau/sigma=0.25": {"tau_cs": 5e6}, "tau/sigma=10": {"tau_cs": 200e6}}
 EXTREME_GAMMAS = (0.0, 1.0)  # at gamma 1.0 the UCS only
-# the biaxial at gamma 2 on seed 1 only: its 12 x 24 mm specimen at coordination ~25 costs ~25 min a run
-ONE_SEED = {(2.0, "biaxial")}
 LOADING = {"biaxial": {"confining": 1e6}, "shear": {"normal_stress": 1e6}}
 VALUE = {"tension": "sigma_t", "brazilian": "sigma_t", "ucs": "fc", "shear": "tau_peak", "biaxial": "sigma1_peak"}
 COLUMNS = ["case", "bond_range", "test", "seed", "status", "reason", "value_MPa", "E_GPa", "nu", "coordination",
@@ -46,7 +46,7 @@ def cases(quick: bool = False):
         return
     for g in GAMMAS:
         for t in TESTS:
-            for s in SEEDS if (g, t) not in ONE_SEED else SEEDS[:1]:
+            for s in SEEDS:
                 yield f"gamma={g:g}", dict(BASE, bond_range=g), t, s
     for name, change in EXTREMES.items():
         for g in EXTREME_GAMMAS:
@@ -105,10 +105,16 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     a = ap.parse_args(argv)
     todo = list(cases(a.quick))
+    kept = {}
+    if a.csv.exists():
+        with a.csv.open() as f:
+            kept = {(r["case"], r["test"], int(r["seed"])): r for r in csv.DictReader(f) if r["status"] == "ok"}
     rows = []
 
     def one(c):
         name, micro, test, seed = c
+        if (name, test, seed) in kept:
+            return kept[(name, test, seed)]
         row = {"case": name, **run_case(micro, test, seed, a.out)}
         print(f"{name} {test} seed {seed}: {row['status']} {row.get('value_MPa', '')} {row['reason'][:80]}",
               flush=True)
