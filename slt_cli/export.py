@@ -44,6 +44,11 @@ PARAMETERS = {
     "cluster_size": ("1", "grain clusters: mean disks per cluster, disks given to the nearest of N/size centres "
                           "drawn from the packing seed (0: no clusters)"),
     "cluster_strength": ("1", "bonds inside a cluster carry this times sigma_cn and tau_cs (1: as the others)"),
+    "rolling_stiffness": ("1", "moment-carrying bonds: every disk-disk contact has the rolling stiffness kr = "
+                               "rolling_stiffness * ks * R1 * R2 (N m/rad; YADE's alphaKr), an intact bond's moment "
+                               "without limit (0: no contact moments, the plain contact bond model)"),
+    "rolling_friction": ("1", "a contact without a bond (never bonded, or broken in shear) carries a rolling moment "
+                              "of at most rolling_friction * min(R1, R2) * Fn (YADE's etaRoll; 0: it rolls freely)"),
     "rmax": ("m", "maximum disk radius Rmax = Rmin * ratio (derived)"),
     "thickness": ("m", "disk thickness t of the 2D model (a constant of the model)"),
 }
@@ -175,6 +180,15 @@ contact method cb_strength tensile {sigma_cn:.10g} shear {tau_cs:.10g} range con
 # the micro.json parameters the commands above carry (the rest get a comment line saying so)
 PFC2D_MAPPED = ("rmin", "ratio", "rmax", "porosity", "density", "damping", "E_c", "kk", "mu", "sigma_cn",
                 "tau_cs", "bond_range", "thickness")
+# why an unmapped parameter has no command, where there is more to say than NO_PFC2D
+NO_PFC2D = "no PFC equivalent in this listing"
+PFC2D_UNMAPPED = {
+    "rolling_stiffness": "linearcbond carries no moment. The nearest PFC models: rrlinear (rolling resistance "
+                         "kr = ks Rbar^2, Rbar = R1 R2 / (R1 + R2); no bond) and linearpbond (a parallel bond's "
+                         "moment, with a moment strength this model has not)",
+    "rolling_friction": "rrlinear's rr_fric mu_r limits the rolling moment to mu_r Rbar Fn; slt's limit "
+                        "rolling_friction min(R1, R2) Fn is that with mu_r = rolling_friction (R1 + R2) / max(R1, R2)",
+}
 
 
 def pfc2d_gap(v: dict) -> float:
@@ -199,7 +213,7 @@ def pfc2d_listing(doc: dict, base: Path | None = None) -> str:
     return PFC2D.format(
         version=__version__, rock=doc.get("name"), set=m["set"], yade=m["engine"]["version"],
         profile=s.get("profile"), seed=s.get("seed"), parameters="\n".join(rows),
-        unmapped="".join(f"; {k}: no PFC2D command below (no PFC equivalent in this listing)\n" for k in unmapped),
+        unmapped="".join(f"; {k}: no PFC2D command below ({PFC2D_UNMAPPED.get(k, NO_PFC2D)})\n" for k in unmapped),
         gap=gap, gap_note=gap_note,
         proximity=f" proximity {gap:.10g}" if gap > 0 else "",
         proximity_note=", contacts made up to the bond gap" if gap > 0 else "", **v)

@@ -1,8 +1,9 @@
 """The one policy of tests/golden: a rendered script verbatim, except the CBM include.
 
-Every golden file (the five test scripts, packing.py, two_disk.py) holds the rendered script with
-the rendered CBM include (_cbm.py.j2 and the _cbm_state.py.j2 it pastes) cut out and replaced by
-one marker line. Why: the include is the same text in all seven scripts and has its own checks
+Every golden file (the five test scripts, packing.py, two_disk.py, ucs_moments.py: the UCS with
+moment-carrying bonds) holds the rendered script with the rendered CBM include (_cbm.py.j2 and the
+_cbm_state.py.j2 it pastes) cut out and replaced by one marker line; cbm_moments.diff holds the lines
+the moment lever adds to the CBM include (the part of ucs_moments.py the cut leaves out). Why: the include is the same text in all seven scripts and has its own checks
 (the two-disk cases, the shear-break test, the template hash of every run); everything else a
 script holds (header, context values, _common, _h5, _pressure and the test's own part) is compared
 to the letter. Regenerate deliberately with SLT_UPDATE_GOLDEN=1 and read the diff.
@@ -21,9 +22,10 @@ GOLDEN = Path(__file__).parent / "golden"
 MARKER = "# <_cbm.py.j2 included here>\n"
 
 
-def cut_cbm(text: str, thickness: float) -> str:
-    """text with its CBM include (rendered with this thickness, as the script's context gave it) cut."""
-    cbm = templates.render("_cbm.py.j2", {"thickness": thickness})
+def cut_cbm(text: str, thickness: float, **moments) -> str:
+    """text with its CBM include (rendered with this thickness and the moment lever's values, as the
+    script's context gave them) cut."""
+    cbm = templates.render("_cbm.py.j2", {"thickness": thickness, **moments})
     assert text.count(cbm) == 1, "the CBM include is not pasted verbatim, once"
     return text.replace(cbm, MARKER)
 

@@ -124,6 +124,26 @@ def test_pfc2d_listing_carries_every_parameter_and_the_bond_range_as_a_gap(tmp_p
     assert "contact method bond gap 0 range" in text and "proximity" not in text
 
 
+def test_moment_carrying_bonds_go_into_every_export(tmp_path):
+    """micro.json carries the lever (it rebuilds the runs' keys), final_set_yade.py is the runs' script
+    with the CBM's moment blocks, the PFC2D listing says why it has no command for them."""
+    lever = {**MICRO, "rolling_stiffness": 2.0, "rolling_friction": 1.0}
+    doc, _ = rendered_run(tmp_path, seeds=(1, 2), micro=lever)
+    m = export.micro_doc(doc)
+    assert m["parameters"]["rolling_stiffness"]["value"] == 2.0 and m["parameters"]["rolling_friction"]["value"] == 1.0
+    for rec in (r for r in doc["runs"] if r["kind"] == "ucs"):
+        spec = scenes.test_spec("ucs", _run_micro(m), profile="smoke", seed=rec["seed"])
+        assert runner.plan_run(spec).key == rec["path"].split("/")[-2]
+    text = export.yade_script(doc)
+    assert "\nALPHA_KR = 2.0\nETA_ROLL = 1.0\n" in text and "always_use_moment_law = True" in text
+    listing = export.pfc2d_listing(doc)
+    assert ";   rolling_stiffness = 2 1" in listing and "rolling_stiffness: no PFC2D command below (linearcbond" in listing
+    assert "rolling_friction: no PFC2D command below (rrlinear's rr_fric" in listing
+    plain, _ = rendered_run(tmp_path / "plain")
+    assert "ALPHA_KR" not in export.yade_script(plain)
+    assert export.micro_doc(plain)["parameters"]["rolling_stiffness"]["value"] == 0.0
+
+
 def test_micro_json_gives_the_reports_mean_and_each_seed(tmp_path):
     doc, _ = rendered_run(tmp_path, seeds=(1, 2))
     m = export.micro_doc(doc)

@@ -121,11 +121,17 @@ def test_scripts_import_only_yade_numpy_h5py_and_stdlib_and_open_no_socket(tmp_p
 
 def test_cbm_include_needs_only_the_thickness_and_renders_to_plain_python():
     source = (TEMPLATES / "_cbm.py.j2").read_text()
-    assert meta.find_undeclared_variables(environment().parse(source)) == {"thickness"}
+    # the moment lever's two values are optional (absent: the plain CBM, not a line of the lever's)
+    assert meta.find_undeclared_variables(environment().parse(source)) == {"thickness", "rolling_stiffness",
+                                                                          "rolling_friction"}
     assert "{{" not in (TEMPLATES / "_cbm_state.py.j2").read_text()
     text = render("_cbm.py.j2", {"thickness": 0.5})
     assert "\nT = 0.5 " in text and text.rstrip().endswith("(length * T)")  # _cbm_state pasted at its end
     ast.parse(text)
+    assert text == render("_cbm.py.j2", {"thickness": 0.5, "rolling_stiffness": 0.0, "rolling_friction": 0.0})
+    moments = render("_cbm.py.j2", {"thickness": 0.5, "rolling_stiffness": 1.0, "rolling_friction": 0.5})
+    assert "\nALPHA_KR = 1.0\n" in moments and "ALPHA_KR" not in text
+    ast.parse(moments)
 
 
 def test_golden_packing_script(tmp_path):

@@ -61,6 +61,12 @@ MICRO_OPTIONS = {
     "cluster_strength": Opt("cluster_strength", "dimensionless", None, "bonds inside a cluster carry this "
                             "times sigma_cn and tau_cs (default 1)", *scenes.CLUSTER_STRENGTH_RANGE[:1], False,
                             scenes.CLUSTER_STRENGTH_RANGE[1]),
+    "rolling_stiffness": Opt("rolling_stiffness", "dimensionless", None, "moment-carrying bonds: rolling "
+                             "stiffness kr = this * ks * R1 * R2 at every disk contact (YADE's alphaKr; default "
+                             "0: no contact moments)", 0, False, scenes.ROLLING_STIFFNESS_MAX),
+    "rolling_friction": Opt("rolling_friction", "dimensionless", None, "with --rolling-stiffness: a contact "
+                            "without a bond carries a rolling moment of at most this * min(R1, R2) * Fn "
+                            "(YADE's etaRoll; default 0: it rolls freely)", 0, False, scenes.ROLLING_FRICTION_MAX),
 }
 LOADING_OPTIONS = {
     "confining": Opt("confining", "pressure", "MPa", "biaxial confining stress (plain number: MPa)",

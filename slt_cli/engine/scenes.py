@@ -65,10 +65,15 @@ STRAIN_LIMIT = 6.0        # stop at this multiple of the estimated peak strain, 
 # their keys.  It becomes the scene's bond_gap, which is part of every run's key.
 # Micro-parameters beyond table 3's, each kept in the spec only when it differs from its default (so the
 # runs made before it existed keep their keys); MICRO_NAMES is every micro-parameter a spec can hold.
-MICRO_OPTIONAL = {"bond_range": 0.0, "cluster_size": 0.0, "cluster_strength": 1.0}
+MICRO_OPTIONAL = {"bond_range": 0.0, "cluster_size": 0.0, "cluster_strength": 1.0,
+                  "rolling_stiffness": 0.0, "rolling_friction": 0.0}
 # grain clusters (docs/strength-ratio.md): mean disks per cluster (0 off, else 2-100), inner bond strength factor
 CLUSTER_SIZE_RANGE = (2.0, 100.0)
 CLUSTER_STRENGTH_RANGE = (1.0, 1000.0)
+# moment-carrying bonds (docs/cbm-on-yade.md): YADE's alphaKr (kr = alphaKr ks R1 R2; 0: no contact moments)
+# and etaRoll (an unbonded contact's rolling moment at most etaRoll min(R1, R2) Fn; 0: it rolls freely)
+ROLLING_STIFFNESS_MAX = 100.0
+ROLLING_FRICTION_MAX = 10.0
 MICRO_NAMES = (*MICRO_DEFAULTS, *MICRO_OPTIONAL)
 K_E_ESTIMATE = 1.5        # table 9 (ratio 1.67): E ~ E_c * RR * K_E
 # Options of a run beside micro, loading and numerics (strings or numbers; CLI: --packing,
@@ -132,6 +137,7 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
                          f"{CLUSTER_STRENGTH_RANGE[1]:g}], got {strength!r}")
     if size == 0:
         optional["cluster_strength"] = 1.0  # no clusters: the factor means nothing and stays out of the key
+    _check_moments(optional["rolling_stiffness"], optional["rolling_friction"])
     spec["micro"].update({k: v for k, v in optional.items() if v != MICRO_OPTIONAL[k]})
     if spec["loading"]["aspect"] == 0.0:
         spec["loading"]["aspect"] = test.aspect
@@ -146,6 +152,18 @@ def test_spec(kind: str, micro: dict | None = None, loading: dict | None = None,
                          "profile")
     spec["scene"] = scene_values(spec, kinds)
     return spec
+
+
+def _check_moments(stiffness: float, friction: float) -> None:
+    """The moment lever's ranges; a rolling friction needs the rolling stiffness (without it no contact
+    carries a moment, so the friction would change nothing but the run's key)."""
+    for name, value, top in (("rolling_stiffness", stiffness, ROLLING_STIFFNESS_MAX),
+                             ("rolling_friction", friction, ROLLING_FRICTION_MAX)):
+        if not 0.0 <= value <= top:
+            raise InputError(f"micro.{name} must be within [0, {top:g}], got {value!r}")
+    if friction > 0 and stiffness == 0:
+        raise InputError(f"micro.rolling_friction {friction:g} needs a rolling_stiffness > 0: without one no "
+                         "contact carries a moment")
 
 
 def micro_values(micro: dict) -> dict:
@@ -317,6 +335,8 @@ def context(spec: dict, output: str, packing_path: str | None, run_key: str, tem
         "dt_safety": nm["dt_safety"],
         "cluster_size": m.get("cluster_size", 0.0),
         "cluster_strength": m.get("cluster_strength", 1.0),
+        "rolling_stiffness": m.get("rolling_stiffness", 0.0),
+        "rolling_friction": m.get("rolling_friction", 0.0),
         "post_peak": nm["post_peak"],
         **{name: option(spec, name) for name in OPTIONS},
         **sc,
