@@ -41,15 +41,16 @@ def _params(spec: dict) -> dict:
     return {k: v for k, v in spec.items() if k != "kind"}
 
 
-def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS) -> list[dict]:
+def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS, adopt: bool = False) -> list[dict]:
     """One row per run: plan, key, kind, params, done, what the estimate needs, and the planned run
-    (planned once here, then handed to the executor)."""
+    (planned once here, then handed to the executor).  ``adopt``: a run done under its legacy key is
+    renamed to its key (engine/adoption.py); a dry run only counts it done."""
     rows = []
     for plan, spec in items:
         planned = runner.plan_run(spec, template_root, kinds)
         rows.append({"plan": plan, "key": planned.key, "kind": planned.kind,
                      "params": _params(planned.spec),
-                     "done": runner.is_done(planned, out_dir),
+                     "done": runner.is_done(planned, out_dir, adopt=adopt),
                      "profile": spec.get("profile"),
                      "packing_key": planned.packing.key if planned.packing else None,
                      "packing_done": (planned.packing is None
@@ -139,7 +140,7 @@ def run_plan(ctx, spec, profile, workers, executor, dry_run, timeout, retries, s
     """Run plans SPEC: `A`, `A..I`, `A,C,F` or `BR`; finished runs are kept and never rerun."""
     kinds = kinds_of(ctx)
     items = expand_spec(spec, profile=profile, seed=seed)
-    rows = plan_table(items, out_dir, template_root, kinds)
+    rows = plan_table(items, out_dir, template_root, kinds, adopt=not dry_run)
 
     if dry_run:
         est = estimate(rows, out_dir, workers, kinds)

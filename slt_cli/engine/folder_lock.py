@@ -32,17 +32,43 @@ def held(folder: Path, stop: threading.Event):
     """Yield the fd of folder/.lock once this process holds it exclusively."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        fd = os.open(folder / LOCK, os.O_WRONLY | os.O_CREAT | os.O_APPEND | os.O_CLOEXEC, 0o644)
+        fd = _open(folder)
     except OSError as err:
         raise SetupError(f"cannot lock run folder {folder}: {err.strerror}") from None
     try:
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if stop.wait(POLL):
-                    raise Interrupted(f"run folder {folder.name} not started: interrupted") from None
+        _wait(fd, folder, stop)
         yield fd
     finally:
         os.close(fd)  # the lock goes once no child holds the same open file either
+
+
+@contextlib.contextmanager
+def held_if_present(folder: Path, stop: threading.Event):
+    """Like ``held`` for a folder that another process may move away: yields False (nothing locked,
+    nothing created) when the folder is not there, else True once its lock is held."""
+    try:
+        fd = _open(folder)
+    except (FileNotFoundError, NotADirectoryError):
+        yield False
+        return
+    except OSError as err:
+        raise SetupError(f"cannot lock run folder {folder}: {err.strerror}") from None
+    try:
+        _wait(fd, folder, stop)
+        yield True
+    finally:
+        os.close(fd)
+
+
+def _open(folder: Path) -> int:
+    return os.open(folder / LOCK, os.O_WRONLY | os.O_CREAT | os.O_APPEND | os.O_CLOEXEC, 0o644)
+
+
+def _wait(fd: int, folder: Path, stop: threading.Event) -> None:
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except BlockingIOError:
+            if stop.wait(POLL):
+                raise Interrupted(f"run folder {folder.name} not started: interrupted") from None

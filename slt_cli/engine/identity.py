@@ -3,7 +3,9 @@
 ``plan_run(spec)`` is the one way a run gets its key: the hash (``spec.run_key``) of the full spec
 (the test spec plus its packing's key, never a path) and of its template (``templates.template_hash``,
 the one template-hash cache).  The result is a ``Planned`` that callers pass along (executor, runner,
-run-plan, calibrate) instead of planning the same spec again.
+run-plan, calibrate) instead of planning the same spec again.  It also holds its ``legacy_key``: the
+key the same run had when template hashes covered the templates' raw text (its packing's legacy key
+inside), by which ``adoption`` finds a folder made then.
 
 Layout of an output folder::
 
@@ -41,13 +43,15 @@ class Planned:
     template_hash: str
     packing: "Planned | None" = None
     kinds: object = field(default=KINDS, repr=False, compare=False)  # the registry that planned it
+    legacy_key: str | None = None  # the key under raw-text template hashes (adoption.py)
 
     @property
     def is_packing(self) -> bool:
         return self.kind == "packing"
 
-    def folder(self, out_dir) -> Path:
-        return Path(out_dir) / ("packings" if self.is_packing else "runs") / self.key
+    def folder(self, out_dir, key: str | None = None) -> Path:
+        """The run's folder (``key``: the same run's folder under another key, e.g. its legacy one)."""
+        return Path(out_dir) / ("packings" if self.is_packing else "runs") / (key or self.key)
 
     def result_path(self, out_dir) -> Path:
         return self.folder(out_dir) / (PACKING if self.is_packing else RESULT)
@@ -68,8 +72,9 @@ class Planned:
 def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
     template = kinds.template_for(pspec)
     th = templates.template_hash(template, template_root)
+    legacy = run_key(pspec, templates.raw_template_hash(template, template_root))
     return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
-                   template=template, template_hash=th, kinds=kinds)
+                   template=template, template_hash=th, kinds=kinds, legacy_key=legacy)
 
 
 def plan_run(spec, template_root=None, kinds=KINDS) -> Planned:
@@ -87,8 +92,11 @@ def plan_run(spec, template_root=None, kinds=KINDS) -> Planned:
         full["packing_key"] = packing.key
     template = kinds.template_for(spec)
     th = templates.template_hash(template, template_root)
+    # the legacy key of a test holds its packing's legacy key, as its folder's spec did then
+    legacy = dict(full, packing_key=packing.legacy_key) if packing is not None else full
+    legacy_key = run_key(legacy, templates.raw_template_hash(template, template_root))
     return Planned(kind=spec["kind"], spec=full, key=run_key(full, th), template=template,
-                   template_hash=th, packing=packing, kinds=kinds)
+                   template_hash=th, packing=packing, kinds=kinds, legacy_key=legacy_key)
 
 
 def read_spec(folder: Path) -> dict | None:

@@ -27,7 +27,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import folder_lock, integrity, lifetime, templates
+from . import adoption, folder_lock, integrity, lifetime, templates
 from ..errors import SetupError
 from ..files import write_atomic
 from .identity import (FAILURE, LOCK, LOG, PACKING, RESULT, SCRIPT, SPEC, Planned,  # noqa: F401 (API)
@@ -74,10 +74,16 @@ class RunResult:
         return d
 
 
-def is_done(spec, out_dir, template_root=None, kinds=KINDS) -> bool:
+def is_done(spec, out_dir, template_root=None, kinds=KINDS, *, adopt: bool = False) -> bool:
     """True if the run is finished (ok or failed deterministically) and its result intact
-    (``integrity``): run_one would not run it."""
-    path = plan_run(spec, template_root, kinds).result_path(out_dir)
+    (``integrity``): run_one would not run it.  A run finished under its legacy key counts (it is
+    renamed to its key when ``adopt``; a dry run leaves it where it is)."""
+    planned = plan_run(spec, template_root, kinds)
+    path = planned.result_path(out_dir)
+    if not path.exists():
+        if not adopt:
+            return adoption.legacy_result(planned, out_dir) is not None
+        adoption.adopt(planned, out_dir, _STOP)
     return path.exists() and integrity.problem(path) is None
 
 
@@ -154,8 +160,11 @@ def _check_header(script: str, planned: Planned, output: Path) -> None:
 
 def _cached(planned: Planned, out_dir, set_aside: bool = False) -> RunResult | None:
     """The finished run, or None: no result, or one that fails its integrity check (moved aside,
-    with a note, when ``set_aside``: only under the folder's lock)."""
+    with a note, when ``set_aside``: only under the folder's lock).  Outside that lock a run
+    finished under its legacy key is adopted first (the rename needs the run's folder absent)."""
     path = planned.result_path(out_dir)
+    if not path.exists() and not set_aside:
+        adoption.adopt(planned, out_dir, _STOP)
     if not path.exists():
         return None
     bad = integrity.problem(path)

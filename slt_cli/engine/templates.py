@@ -1,9 +1,12 @@
 """Render YADE scripts from the Jinja2 templates in ``yade_templates/``.
 
 StrictUndefined: a parameter missing from the context is an error at render time,
-never a silently empty value in a simulation script.  A template's hash covers its
-own text and every template it includes or extends, so editing a shared block
-invalidates exactly the runs that used it.
+never a silently empty value in a simulation script.  A template's hash covers the
+substance (``template_substance``: the text without comments, trailing blanks and
+docstring texts) of the template and of every template it includes or extends, so
+editing a shared block's code invalidates exactly the runs that used it, and editing a
+comment invalidates none.  ``raw_template_hash`` is the previous scheme (the raw text),
+kept to find the folders made under it (``adoption``).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import jinja2
 from jinja2 import meta
 
 from .. import paths
+from .template_substance import substance
 from ..errors import SetupError
 
 
@@ -53,14 +57,19 @@ def _folder_state(root: str | None) -> tuple:
 
 
 def template_hash(name: str, root: str | None = None) -> str:
-    """sha256 over the template and everything it references, in name order."""
+    """sha256 over the substance of the template and of everything it references, in name order."""
     # Cached on the folder's mtimes: a plan computes thousands of keys, and parsing
     # the templates for each costs more than the rest of the dry run.
-    return _template_hash(name, root, _folder_state(root))
+    return _template_hash(name, root, _folder_state(root), True)
 
 
-@lru_cache(maxsize=256)
-def _template_hash(name: str, root: str | None, _state: tuple) -> str:
+def raw_template_hash(name: str, root: str | None = None) -> str:
+    """The previous scheme: sha256 over the raw text of the same templates (the legacy keys)."""
+    return _template_hash(name, root, _folder_state(root), False)
+
+
+@lru_cache(maxsize=512)
+def _template_hash(name: str, root: str | None, _state: tuple, of_substance: bool) -> str:
     env = environment(root)
     try:
         names: set[str] = set()
@@ -70,7 +79,8 @@ def _template_hash(name: str, root: str | None, _state: tuple) -> str:
     digest = hashlib.sha256()
     for n in sorted(names):
         source, _, _ = env.loader.get_source(env, n)
-        digest.update(n.encode() + b"\0" + source.encode() + b"\0")
+        text = substance(env, source) if of_substance else source
+        digest.update(n.encode() + b"\0" + text.encode() + b"\0")
     return digest.hexdigest()
 
 
