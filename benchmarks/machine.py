@@ -36,14 +36,15 @@ def machine_info() -> dict:
     return info
 
 
-def current_template_hashes() -> dict:
+def current_template_hashes(raw: bool = False) -> dict:
+    """Each template's hash now (``raw``: under the previous scheme, as result files made then hold it)."""
     from slt_cli.engine import templates
 
     names = ("packing.py.j2",) + tuple(f"{k}.py.j2" for k in ("tension", "brazilian", "ucs", "shear", "biaxial"))
     out = {}
     for n in names:
         try:
-            out[n] = templates.template_hash(n)
+            out[n] = templates.raw_template_hash(n) if raw else templates.template_hash(n)
         except Exception:  # noqa: BLE001
             out[n] = None
     return out

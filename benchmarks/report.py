@@ -257,6 +257,7 @@ def accuracy_section(data: dict) -> list[str]:
 
 def engine_section(data: dict) -> list[str]:
     cur = data.get("current_templates", {})
+    raw = data.get("current_templates_raw", {})  # a result made before hashes left comments out holds this
     runs = data.get("runs", {})
     shown = {}  # the runs the tables above show (older, superseded measurements stay in the json only)
     for profile, kinds in data.get("kinds", {}).items():
@@ -270,7 +271,7 @@ def engine_section(data: dict) -> list[str]:
     for key, what in shown.items():
         r = runs.get(key) or {}
         t = _template_of(r)
-        if r.get("template_hash") and cur.get(t) and r["template_hash"] != cur[t]:
+        if r.get("template_hash") and cur.get(t) and r["template_hash"] not in (cur[t], raw.get(t)):
             stale.setdefault(t, 0)
             stale[t] += 1
     out = ["## 6. Engine state", ""]

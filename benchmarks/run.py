@@ -90,6 +90,12 @@ class Bench:
         planned = runner.plan_run(spec)
         key = planned.key
         rec = self.data["runs"].get(key)
+        old = self.data["runs"].get(planned.legacy_key)
+        if rec is None and old and runner.is_done(planned, self.dir, adopt=True):
+            # measured under its key before template hashes left comments out: the same run, adopted
+            rec = dict(old, key=key, path=str(planned.result_path(self.dir)))
+            self.data["runs"][key] = rec
+            self.touched.add(("runs", key))
         if rec and rec.get("status") in runner.FINAL and planned.result_path(self.dir).exists():
             return rec
         t0 = time.strftime("%H:%M:%S")
@@ -301,6 +307,7 @@ def main(argv=None) -> int:
     data["extrapolation"] = extrapolate_plans(data, args.workers)
     data["model_check"] = model_check(data)
     data["current_templates"] = current_template_hashes()
+    data["current_templates_raw"] = current_template_hashes(raw=True)
     data["machine"] = data.get("conditions", {}).get("start") or machine_info()
     data["bench_dir"] = str(bench.dir)
     bench.save()

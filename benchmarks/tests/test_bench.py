@@ -110,6 +110,12 @@ def test_markdown_says_when_the_engine_changed_after_measuring():
     assert "ucs.py.j2: 1 run(s)" in text
 
 
+def test_a_run_measured_under_the_raw_text_hash_of_the_same_templates_is_not_stale():
+    data = _data(stale=True)
+    data["current_templates_raw"] = {"ucs.py.j2": "old"}  # made before template hashes left comments out
+    assert "template hashes match" in report.markdown(data)
+
+
 def test_accuracy_summary_compares_smoke_scatter_with_fast_and_notes_failures():
     data = _data()
     for i, fc in enumerate((30e6, 34e6)):
@@ -143,6 +149,28 @@ def test_two_bench_processes_sharing_a_folder_keep_each_others_results(tmp_path)
     assert data["kinds"]["paper"]["ucs"]["run"] == "p"
     assert {r["run"] for r in data["accuracy"]} == {"new", "p"}
     assert "new" in data["runs"]
+
+
+def test_a_run_measured_under_its_legacy_key_keeps_its_measurement_and_is_not_run(tmp_path, monkeypatch):
+    import h5py
+
+    from benchmarks import run as bench_run
+    from benchmarks.extrapolation import kind_spec
+    from slt_cli.engine import runner
+
+    spec = kind_spec("ucs", "smoke")
+    planned = runner.plan_run(spec)
+    old = tmp_path / "runs" / planned.legacy_key
+    old.mkdir(parents=True)
+    with h5py.File(old / "result.h5", "w") as f:
+        f.attrs["status"] = "ok"
+    bench = bench_run.Bench(tmp_path, timeout=None, log=lambda *_: None)
+    bench.data["runs"][planned.legacy_key] = {"key": planned.legacy_key, "kind": "ucs", "status": "ok",
+                                              "cpu_s": 61.25, "path": str(old / "result.h5")}
+    monkeypatch.setattr(bench_run.subprocess, "run", lambda *a, **k: pytest.fail("a finished run ran again"))
+    rec = bench.measure(spec)
+    assert rec["key"] == planned.key and rec["cpu_s"] == 61.25
+    assert planned.result_path(tmp_path).exists() and not old.exists()
 
 
 def test_marked_sections_survive_a_rewrite_and_are_replaced_in_place(tmp_path):

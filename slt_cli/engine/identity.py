@@ -71,8 +71,8 @@ class Planned:
 
 def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
     template = kinds.template_for(pspec)
-    th = templates.template_hash(template, template_root)
-    legacy = run_key(pspec, templates.raw_template_hash(template, template_root))
+    th, raw = templates.template_hashes(template, template_root)
+    legacy = run_key(pspec, raw)
     return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
                    template=template, template_hash=th, kinds=kinds, legacy_key=legacy)
 
@@ -91,10 +91,10 @@ def plan_run(spec, template_root=None, kinds=KINDS) -> Planned:
     if packing is not None:
         full["packing_key"] = packing.key
     template = kinds.template_for(spec)
-    th = templates.template_hash(template, template_root)
+    th, raw = templates.template_hashes(template, template_root)
     # the legacy key of a test holds its packing's legacy key, as its folder's spec did then
     legacy = dict(full, packing_key=packing.legacy_key) if packing is not None else full
-    legacy_key = run_key(legacy, templates.raw_template_hash(template, template_root))
+    legacy_key = run_key(legacy, raw)
     return Planned(kind=spec["kind"], spec=full, key=run_key(full, th), template=template,
                    template_hash=th, packing=packing, kinds=kinds, legacy_key=legacy_key)
 

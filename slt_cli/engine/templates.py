@@ -68,8 +68,14 @@ def raw_template_hash(name: str, root: str | None = None) -> str:
     return _template_hash(name, root, _folder_state(root), False)
 
 
+def template_hashes(name: str, root: str | None = None) -> tuple[str, str]:
+    """(template_hash, raw_template_hash) of one template, the folder looked at once."""
+    state = _folder_state(root)
+    return _template_hash(name, root, state, True), _template_hash(name, root, state, False)
+
+
 @lru_cache(maxsize=512)
-def _template_hash(name: str, root: str | None, _state: tuple, of_substance: bool) -> str:
+def _template_hash(name: str, root: str | None, state: tuple, of_substance: bool) -> str:
     env = environment(root)
     try:
         names: set[str] = set()
@@ -78,10 +84,16 @@ def _template_hash(name: str, root: str | None, _state: tuple, of_substance: boo
         raise SetupError(f"YADE template {err.name!r} not found in {paths.TEMPLATES}") from err
     digest = hashlib.sha256()
     for n in sorted(names):
-        source, _, _ = env.loader.get_source(env, n)
-        text = substance(env, source) if of_substance else source
+        text = _substance(n, root, state) if of_substance else env.loader.get_source(env, n)[0]
         digest.update(n.encode() + b"\0" + text.encode() + b"\0")
     return digest.hexdigest()
+
+
+@lru_cache(maxsize=256)
+def _substance(name: str, root: str | None, _state: tuple) -> str:
+    """One template's substance, once per folder state (the includes are shared by every script)."""
+    env = environment(root)
+    return substance(env, env.loader.get_source(env, name)[0])
 
 
 def render(name: str, context: dict, root: str | None = None) -> str:
