@@ -137,15 +137,13 @@ def _lines(toks) -> list[list[tuple[str, list]]]:
             line = []
     if line:
         lines.append(line)
-    kept, depth, continued = [], 0, False
+    kept, depth = [], 0
     for index, line in enumerate(lines):
-        logical_start = depth == 0 and not continued
+        logical_start = depth == 0  # a backslash continuation is inside its line: its token holds the newline
         for kind, _ in line:
             depth += (kind == "open") - (kind == "close")
             if depth < 0:
                 raise _Unfollowed("a bracket closed that never opened")
-        code = [t for t in line if t[0] != "nl"]
-        continued = bool(code) and code[-1][0] == "cont"
         if _inside_raw(line):
             kept.append(line)  # a raw block's text is output as it stands: not ours to judge
             continue
