@@ -11,7 +11,8 @@ from pathlib import Path
 import click
 
 from .engine.executor import DEFAULT_WORKERS
-from .engine.kinds import KINDS, PROFILES
+from .engine.kinds import PROFILES
+from .engine.scenes import SCENES
 from .paths import DEFAULT_OUT
 
 
@@ -50,10 +51,10 @@ workers_option = click.option(
 
 
 def kinds_of(ctx: click.Context):
-    """The registry of test kinds the commands hand the runner: ``KINDS``, or the one a caller put in
+    """The registry of test kinds the commands hand the runner: ``SCENES``, or the one a caller put in
     the Click context object (``cli.main(args, obj={"kinds": ...})``; the tests' fixture kinds)."""
     obj = ctx.find_root().obj
-    return obj.get("kinds", KINDS) if isinstance(obj, dict) else KINDS
+    return obj.get("kinds", SCENES) if isinstance(obj, dict) else SCENES
 
 
 def json_option(help: str = "Print JSON (SI units) instead of text."):

@@ -93,8 +93,8 @@ def test_a_rule_change_changes_the_key(monkeypatch):
 
 def test_template_for_each_test_and_the_packing():
     for kind in KIND_NAMES:
-        assert KINDS.template_for(scenes.test_spec(kind)) == f"{kind}.py.j2"
-    assert KINDS.template_for({"kind": "packing"}) == "packing.py.j2"
+        assert scenes.SCENES.template_for(scenes.test_spec(kind)) == f"{kind}.py.j2"
+    assert scenes.SCENES.template_for({"kind": "packing"}) == "packing.py.j2"
 
 
 def test_packing_spec_is_shared_by_tests_of_the_same_specimen():
@@ -110,7 +110,7 @@ def test_packing_spec_is_shared_by_tests_of_the_same_specimen():
 def test_context_renders_every_template(kind, tmp_path):
     s = dict(scenes.test_spec(kind, profile="smoke", loading={"confining": 1e6, "normal_stress": 2e6}),
              packing_key="p" * 16)
-    name = KINDS.template_for(s)
+    name = scenes.SCENES.template_for(s)
     th = templates.template_hash(name)
     out = str(tmp_path / "result.h5")
     ctx = scenes.context(s, output=out, packing_path="/abs/packing.h5", run_key="k" * 16, template_hash=th)
@@ -128,7 +128,7 @@ def test_context_renders_every_template(kind, tmp_path):
 def test_only_the_walls_a_test_needs():
     def render(kind):
         s = dict(scenes.test_spec(kind, profile="smoke"), packing_key="p")
-        name = KINDS.template_for(s)
+        name = scenes.SCENES.template_for(s)
         ctx = scenes.context(s, output="/o/r.h5", packing_path="/p.h5", run_key="k", template_hash="h")
         body = templates.render(name, ctx)
         return re.split(r"\n# ---- (?!_)", body, maxsplit=1)[1]  # the test's own part (after the includes)

@@ -20,7 +20,7 @@ def rendered(kind: str) -> str:
     ctx = scenes.context(spec, output="/slt-out/runs/fedcba9876543210/result.h5",
                          packing_path="/slt-out/packings/0123456789abcdef/packing.h5",
                          run_key="fedcba9876543210", template_hash="golden")
-    return cut_cbm(templates.render(KINDS.template_for(spec), ctx), ctx["thickness"])
+    return cut_cbm(templates.render(scenes.SCENES.template_for(spec), ctx), ctx["thickness"])
 
 
 @pytest.mark.parametrize("kind", KINDS.names)

@@ -46,8 +46,8 @@ def fc_table7(sigma_cn, tau_cs):
 def packing_context(pspec: dict, output: str) -> dict:
     """The context the runner renders packing.py.j2 with, for a packing spec (output: packing.h5)."""
     from slt_cli.engine.identity import plan_packing
-    from slt_cli.engine.kinds import KINDS
+    from slt_cli.engine.scenes import SCENES
 
     planned = plan_packing(pspec)
-    return KINDS.context(pspec, output=str(output), packing_path=None, run_key=planned.key,
-                         template_hash=planned.template_hash)
+    return SCENES.context(pspec, output=str(output), packing_path=None, run_key=planned.key,
+                          template_hash=planned.template_hash)

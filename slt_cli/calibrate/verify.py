@@ -23,6 +23,7 @@ import numpy as np
 
 from ..engine.kinds import KINDS
 from ..engine.parse import macro_properties
+from ..engine.scenes import SCENES
 from ..errors import InputError, SetupError, TableError
 from ..inputs import CalibrationInput
 from ..paths import DEFAULT_OUT
@@ -51,7 +52,7 @@ class Settings:
     template_root: str | None = None
     approach: str | None = "none"  # the profile to iterate at before the target one: auto, none, a profile
     approach_runs: int = 40  # run budget at that cheaper profile (approach.py)
-    kinds: object = KINDS  # the registry the runner asks for a spec's packing, template and context
+    kinds: object = SCENES  # the registry the runner asks for a spec's packing, template and context
     executor: object = None  # engine.executor.ExecutorChoice (--executor); None: the local pool
 
     def as_dict(self) -> dict:

@@ -12,7 +12,7 @@ else the profile's guess ("guessed"); the text says which for each kind.
 from __future__ import annotations
 
 from ..engine import costs
-from ..engine.kinds import KINDS
+from ..engine.scenes import SCENES
 from ..units import fmt_duration
 from . import run_plan as rp
 
@@ -33,7 +33,7 @@ def plan(inp, start, settings) -> dict:
                 for name, micro in sets for seed in on for label, kind, conf in tests]
 
     rows = rp.plan_table(items(cands, tests0, (first,)), s.out, s.template_root, s.kinds)
-    model = costs.CostModel.from_out_dir(s.out, None if s.kinds is KINDS else s.kinds)
+    model = costs.CostModel.from_out_dir(s.out, None if s.kinds is SCENES else s.kinds)
     cand = rp.estimate(rows, s.out, s.workers, s.kinds)
     basis = dict(cand["cost_basis"])
     # the later runs, as the first candidate's: one set's full tests on every seed (costs per run, scaled

@@ -17,7 +17,7 @@ from ..options import (ensure_folder, executor_options, json_option, kinds_of, o
                        seed_option, timeout_option, workers_option)
 
 from ..engine import runner
-from ..engine.kinds import KINDS
+from ..engine.scenes import SCENES
 from ..engine.profile import YadeProfile
 from ..errors import Interrupted, RunError
 from ..engine import costs
@@ -41,7 +41,7 @@ def _params(spec: dict) -> dict:
     return {k: v for k, v in spec.items() if k != "kind"}
 
 
-def plan_table(items, out_dir: Path, template_root=None, kinds=KINDS) -> list[dict]:
+def plan_table(items, out_dir: Path, template_root=None, kinds=SCENES) -> list[dict]:
     """One row per run: plan, key, kind, params, done, what the estimate needs, and the planned run
     (planned once here, then handed to the executor)."""
     rows = []
@@ -64,10 +64,10 @@ def distinct(rows: list[dict]) -> list[dict]:
     return list({r["key"]: r for r in rows}.values())
 
 
-def estimate(rows: list[dict], out_dir: Path, workers: int, kinds=KINDS) -> dict:
+def estimate(rows: list[dict], out_dir: Path, workers: int, kinds=SCENES) -> dict:
     """Wall time of the runs not done yet on `workers` workers; cost_basis: per kind/profile the mean
     seconds of a run and where they come from (costs.CostModel.run_cost: scaled per run)."""
-    model = costs.CostModel.from_out_dir(out_dir, None if kinds is KINDS else kinds)
+    model = costs.CostModel.from_out_dir(out_dir, None if kinds is SCENES else kinds)
     run_costs, per_kind = [], {}
     for r in distinct(rows):
         if not r["done"]:

@@ -19,8 +19,8 @@ from typing import Callable, Iterable
 
 from . import runner
 from ..errors import SetupError
-from .kinds import KINDS
 from .profile import YadeProfile
+from .scenes import SCENES
 
 DEFAULT_WORKERS = 2  # the machine's cores; each YADE run is pinned to one thread
 
@@ -170,7 +170,7 @@ def execute(items: Iterable[tuple[str, dict]], out_dir, executor: Executor, *,
             profile: YadeProfile | None = None, timeout: float | None = None, retries: int = 0,
             template_root=None, on_result: Callable[[Outcome], None] | None = None,
             on_packing: Callable[[runner.RunResult | None], None] | None = None,
-            kinds=KINDS) -> list[Outcome]:
+            kinds=SCENES) -> list[Outcome]:
     """Run every (plan, spec) not finished yet; one failure never stops the others.  A spec may be a
     ``runner.Planned`` already (run-plan plans its runs for the dry-run table and hands them on).
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ..files import write_atomic
 from . import templates
-from .kinds import KINDS
+from .scenes import SCENES
 from .spec import canonical_json, run_key
 
 SCRIPT, LOG, RESULT, PACKING, FAILURE, LOCK, SPEC = (
@@ -40,7 +40,7 @@ class Planned:
     template: str
     template_hash: str
     packing: "Planned | None" = None
-    kinds: object = field(default=KINDS, repr=False, compare=False)  # the registry that planned it
+    kinds: object = field(default=SCENES, repr=False, compare=False)  # the registry that planned it
 
     @property
     def is_packing(self) -> bool:
@@ -65,14 +65,14 @@ class Planned:
         return path
 
 
-def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
+def plan_packing(pspec: dict, template_root=None, kinds=SCENES) -> Planned:
     template = kinds.template_for(pspec)
     th = templates.template_hash(template, template_root)
     return Planned(kind=pspec.get("kind", "packing"), spec=pspec, key=run_key(pspec, th),
                    template=template, template_hash=th, kinds=kinds)
 
 
-def plan_run(spec, template_root=None, kinds=KINDS) -> Planned:
+def plan_run(spec, template_root=None, kinds=SCENES) -> Planned:
     """The run's key and files; a test spec gets its packing's key, never its path.
     ``kinds``: the registry that knows the spec's kind (its packing, template and context).
     A ``Planned`` is returned as it is (planned once, passed through)."""

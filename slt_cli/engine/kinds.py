@@ -5,8 +5,8 @@ that sets its loading rate, its template, the parser of its macro properties, it
 columns, what a calibration set takes from it and its one-line summary.  Code that used to switch on
 the kind asks ``KINDS[kind]`` instead, and a new test is one more entry here.
 
-The runner asks a registry for ``packing_spec``, ``template_for`` and ``context`` of a spec; tests
-hand the runner another object with those three methods (tests/fake_yade/scene.py).
+The runner's registry, which adds a spec's packing, template and context to these facts, is
+``scenes.SCENES``: scenes reads the facts here, so this module imports nothing of the engine's above it.
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ class Kind:
 
 
 class Registry:
-    """Test kinds by name, and the three calls the runner makes for a spec (packings included)."""
+    """Test kinds by name (``scenes.Scenes`` adds the three calls the runner makes for a spec)."""
 
     def __init__(self, kinds):
         self._kinds = {k.name: k for k in kinds}
@@ -108,23 +108,6 @@ class Registry:
             for name, col in k.outputs.items():
                 out.setdefault(name, col)
         return out
-
-    # The runner's calls.  scenes asks the registry for a kind's facts, so it is imported here at
-    # call time: the module graph stays kinds <- scenes, without a cycle.
-    def packing_spec(self, spec: dict) -> dict | None:
-        from . import scenes
-        return scenes.packing_spec(spec, self)
-
-    def template_for(self, spec: dict) -> str:
-        if spec["kind"] == "packing":
-            from .genesis import TEMPLATE
-            return TEMPLATE
-        return self[spec["kind"]].template
-
-    def context(self, spec: dict, output: str, packing_path, run_key: str, template_hash: str) -> dict:
-        from . import scenes
-        return scenes.context(spec, output=output, packing_path=packing_path, run_key=run_key,
-                              template_hash=template_hash, kinds=self)
 
 
 # -- parsers (definitions in parse.py's docstring) --------------------------------------------------

@@ -32,8 +32,8 @@ from ..errors import SetupError
 from ..files import write_atomic
 from .identity import (FAILURE, LOCK, LOG, PACKING, RESULT, SCRIPT, SPEC, Planned,  # noqa: F401 (API)
                        plan_packing, plan_run)
-from .kinds import KINDS
 from .profile import YadeProfile
+from .scenes import SCENES
 
 STATUSES = ("ok", "failed", "timeout", "crashed")
 FINAL = ("ok", "failed")  # deterministic outcomes: kept, never recomputed
@@ -74,7 +74,7 @@ class RunResult:
         return d
 
 
-def is_done(spec, out_dir, template_root=None, kinds=KINDS) -> bool:
+def is_done(spec, out_dir, template_root=None, kinds=SCENES) -> bool:
     """True if the run is finished (ok or failed deterministically) and its result intact
     (``integrity``): run_one would not run it."""
     path = plan_run(spec, template_root, kinds).result_path(out_dir)
@@ -301,7 +301,7 @@ def _run_planned(planned: Planned, out_dir, profile, timeout, template_root, ret
 
 def ensure_packing(spec, out_dir, profile: YadeProfile | None = None,
                    timeout: float | None = None, template_root=None, retries: int = 0,
-                   kinds=KINDS) -> RunResult | None:
+                   kinds=SCENES) -> RunResult | None:
     """The test's packing, generated once per packing spec under a lock; None if it needs none."""
     planned = plan_run(spec, template_root, kinds)
     if planned.packing is None:
@@ -311,7 +311,7 @@ def ensure_packing(spec, out_dir, profile: YadeProfile | None = None,
 
 
 def run_one(spec, out_dir, profile: YadeProfile | None = None, timeout: float | None = None,
-            template_root=None, *, retries: int = 0, kinds=KINDS) -> RunResult:
+            template_root=None, *, retries: int = 0, kinds=SCENES) -> RunResult:
     """Run one spec (a test or a packing, or a run planned already) unless finished; its packing first.
 
     ``retries`` relaunches a run that timed out or crashed (never one that finished).

@@ -25,8 +25,7 @@ import math
 from .. import equations as eq
 from ..errors import InputError
 from . import genesis
-from .identity import plan_packing
-from .kinds import KINDS, PROFILES
+from .kinds import KINDS, PROFILES, Registry
 from .spec import canonical_json
 
 # Table 3 of the paper (the plans' constants), SI.
@@ -294,7 +293,8 @@ def loading_rate(spec: dict, kinds=KINDS) -> dict:
 def context(spec: dict, output: str, packing_path: str | None, run_key: str, template_hash: str,
             kinds=KINDS) -> dict:
     """Everything a test template reads; every value is baked into the rendered script.
-    The model's constants come from ``equations`` (thickness, bond gap, locked-in stress)."""
+    The model's constants come from ``equations`` (thickness, bond gap, locked-in stress).
+    A test's spec is a planned one: ``identity.plan_run`` gave it its packing's ``packing_key``."""
     if spec["kind"] == "packing":
         return {"spec_json": canonical_json(spec), "output": str(output), "run_key": run_key,
                 "template_hash": template_hash, "thickness": eq.THICKNESS}
@@ -305,7 +305,7 @@ def context(spec: dict, output: str, packing_path: str | None, run_key: str, tem
         "kind": spec["kind"],
         "output": str(output),
         "packing_path": str(packing_path),
-        "packing_key": spec.get("packing_key") or plan_packing(packing_spec(spec, kinds), kinds=kinds).key,
+        "packing_key": spec["packing_key"],
         "run_key": run_key,
         "template_hash": template_hash,
         "seed": int(spec["seed"]),
@@ -350,3 +350,24 @@ def scene_values(spec: dict, kinds=KINDS) -> dict:
         "strain_limit": STRAIN_LIMIT * rate["eps_peak_est"],
         "sample_time": time_to_peak / SAMPLES_TO_PEAK,
     }
+
+
+# --- the runner's registry ------------------------------------------------------------------
+
+class Scenes(Registry):
+    """The test kinds with the three calls the runner makes for a spec: its packing, its template
+    and its context, by this module's rules.  Tests hand the runner another object with these three
+    calls (tests/fake_yade/scene.py)."""
+
+    def packing_spec(self, spec: dict) -> dict | None:
+        return packing_spec(spec, self)
+
+    def template_for(self, spec: dict) -> str:
+        return genesis.TEMPLATE if spec["kind"] == "packing" else self[spec["kind"]].template
+
+    def context(self, spec: dict, output: str, packing_path, run_key: str, template_hash: str) -> dict:
+        return context(spec, output=output, packing_path=packing_path, run_key=run_key,
+                       template_hash=template_hash, kinds=self)
+
+
+SCENES = Scenes(KINDS)  # the registry the runner, the executor and the commands use

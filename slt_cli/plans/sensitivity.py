@@ -142,12 +142,12 @@ def collect(study_runs: list[definitions.PlanRun], out_dir, template_root=None, 
     import pandas as pd
 
     from ..engine import identity
-    from ..engine.kinds import KINDS
+    from ..engine.scenes import SCENES
     from . import results
 
     rows = []
     for run in study_runs:
-        path = identity.plan_run(run.spec, template_root, kinds or KINDS).result_path(out_dir)
+        path = identity.plan_run(run.spec, template_root, kinds or SCENES).result_path(out_dir)
         props = results._props(path) if path.exists() else {"status": results.MISSING,
                                                              "reason": "no result.h5 yet"}
         rows.append(dict(results.row(run, props, key=path.parent.name), design_row=run.params["design_row"]))

@@ -1,5 +1,5 @@
-"""A tiny stand-in for the registry of test kinds (``slt_cli.engine.kinds.KINDS``) over the fixture
-templates in ./templates.
+"""A tiny stand-in for the runner's registry of test kinds (``slt_cli.engine.scenes.SCENES``) over the
+fixture templates in ./templates.
 
 Tests hand ``KINDS`` to the runner (``kinds=scene.KINDS``), to the executor, or to the CLI
 (``CliRunner().invoke(cli, args, obj={"kinds": scene.KINDS})``), so the runner's tests depend only on
