@@ -4,12 +4,15 @@ Section 2.3's macro-micro relations (eqs. 9-26) with their coefficients as argum
 parameters -> macro property) and inverse (macro property -> micro parameter), plus the geometry of
 the 2D contact-bond model (RR, unit thickness, bond area, the Brazilian stress).  Pure arithmetic, so
 every function takes floats or numpy arrays alike, and the standard library only at import: the fake
-YADE of the tests and the synthetic plan results reuse these forms.  All SI.
+YADE of the tests and the synthetic plan results reuse these forms.  All SI.  The Mohr-Coulomb fits
+through measured peaks (and their R^2) live here too, so every command reads an envelope the same way.
 """
 
 from __future__ import annotations
 
 import math
+
+from .errors import InputError
 
 # -- constants of the 2D model ---------------------------------------------------------------------
 THICKNESS = 1.0      # m; PFC2D's unit out-of-plane thickness t of disks and bonds
@@ -150,6 +153,49 @@ def eq23_c_phi(slope, intercept):
     """Eq. 23 solved from the line sigma1 = intercept + slope sigma3: (c, phi in radians)."""
     k = math.sqrt(slope)  # tan(45 + phi/2)
     return intercept / (2.0 * k), 2.0 * (math.atan(k) - math.pi / 4.0)
+
+
+def r_squared(y, yhat) -> float:
+    """The centred coefficient of determination 1 - SS_res/SS_tot (a constant y: 1 if met exactly, else 0)."""
+    import numpy as np  # at call time: this module needs the standard library only at import
+
+    y, yhat = np.asarray(y, float), np.asarray(yhat, float)
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    ss_res = float(np.sum((y - yhat) ** 2))
+    if ss_tot == 0.0:
+        return 1.0 if ss_res == 0.0 else 0.0
+    return 1.0 - ss_res / ss_tot
+
+
+def mohr_coulomb(normal_stresses, peaks) -> tuple[float, float, float]:
+    """Least-squares line tau = c + sigma_n tan(phi) through (normal stress, peak shear stress) pairs:
+    (c, tan(phi), R^2), in the units given.  Pairs with a non-finite value are left out; needs two or
+    more distinct normal stresses."""
+    import numpy as np
+
+    s, t = np.asarray(normal_stresses, dtype=float), np.asarray(peaks, dtype=float)
+    if s.shape != t.shape or s.ndim != 1:
+        raise InputError("mohr_coulomb: normal stresses and peaks must be two lists of equal length")
+    ok = np.isfinite(s) & np.isfinite(t)
+    s, t = s[ok], t[ok]
+    if len(np.unique(s)) < 2:
+        raise InputError("mohr_coulomb: needs peaks at two or more different normal stresses")
+    slope, intercept = np.polyfit(s, t, 1)
+    return float(intercept), float(slope), r_squared(t, intercept + slope * s)
+
+
+def mohr_coulomb_principal(confinings, sigma1_peaks) -> tuple[float, float]:
+    """(c, phi in radians) from biaxial peaks: ``mohr_coulomb``'s line sigma1 = b + N sigma3 read by
+    eq. 23 (N = tan^2(45 + phi/2), b = 2c tan(45 + phi/2))."""
+    try:
+        b, n, _ = mohr_coulomb(confinings, sigma1_peaks)
+    except InputError:
+        raise InputError("mohr_coulomb_principal: needs peaks at two or more confining stresses "
+                         "(two lists of equal length)") from None
+    if not n > 0:
+        raise InputError("mohr_coulomb_principal: sigma1 does not grow with confinement; no friction angle")
+    c, phi = eq23_c_phi(n, b)
+    return float(c), float(phi)
 
 
 def eq25_tensile(sigma_cn, ratio, a_n):

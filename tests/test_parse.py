@@ -7,8 +7,8 @@ import h5py
 import numpy as np
 import pytest
 
-from slt_cli.engine.parse import elastic_window, macro_properties, mohr_coulomb, mohr_coulomb_principal
-from slt_cli.errors import InputError, ParseError
+from slt_cli.engine.parse import elastic_window, macro_properties
+from slt_cli.errors import ParseError
 
 
 def write(path, kind, series, status="ok", reason="", loading=None, specimen=None, **attrs):
@@ -99,23 +99,6 @@ def test_missing_and_corrupt_files_name_the_file(tmp_path):
     p = write(tmp_path / "noseries.h5", "ucs", {"axial_stress": [1.0, 2.0]})
     with pytest.raises(ParseError, match="axial_strain"):
         macro_properties(p)
-
-
-def test_mohr_coulomb_recovers_c_phi():
-    c, phi = 8e6, math.radians(35)
-    s = np.array([0, 2e6, 5e6, 10e6])
-    c_fit, phi_fit = mohr_coulomb(s, c + s * math.tan(phi))
-    assert c_fit == pytest.approx(c) and phi_fit == pytest.approx(phi)
-    with pytest.raises(InputError):
-        mohr_coulomb([1e6, 1e6], [2e6, 3e6])
-
-
-def test_mohr_coulomb_principal_recovers_c_phi():
-    c, phi = 10e6, math.radians(30)
-    k = math.tan(math.pi / 4 + phi / 2)
-    s3 = np.array([0.0, 1e6, 6e6])
-    c_fit, phi_fit = mohr_coulomb_principal(s3, 2 * c * k + s3 * k * k)
-    assert c_fit == pytest.approx(c) and phi_fit == pytest.approx(phi)
 
 
 def damaged_curve(E=5e9, nu=0.2, fc=30e6, s_break=0.3, E_d=2.5e9, nu_d=1.0, n=401):

@@ -9,7 +9,7 @@ import math
 import pytest
 
 from slt_cli.calibrate import figure, markdown, sanity, verdict
-from slt_cli.engine.parse import mohr_coulomb_principal
+from slt_cli.equations import mohr_coulomb_principal
 
 TOL = 0.1
 

@@ -138,7 +138,7 @@ def final_curves(doc: dict, png: Path) -> Path | None:
 def envelope_points(doc: dict) -> dict | None:
     """The envelope's data (SI): lab (σ3, σ1) pairs (the UCS at σ3 0 and the triaxial peaks), the model's
     mean and half range over the final set's seeds at each σ3, and each side's Mohr-Coulomb (c, φ)."""
-    from ..engine.parse import mohr_coulomb_principal
+    from ..equations import mohr_coulomb_principal
     from ..errors import InputError
     from . import levers as L
 

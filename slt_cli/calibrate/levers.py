@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import equations as eq
 from ..equations import BOND_RANGE_MAX
+from ..errors import InputError
 from . import reach
 
 # tau_cs/sigma_cn the solver may use: fc saturates above ~2, a larger ratio would not move it (decisions.md)
@@ -158,15 +159,15 @@ def targets(lab: dict, names: tuple[str, ...]) -> list[Target]:
 
 
 def mohr_coulomb(peaks: dict) -> tuple[float, float] | None:
-    """(c in Pa, phi in rad) of the line sigma1 = b + N_phi sigma3 through {sigma3: sigma1 peak} (eq. 23),
-    least squares over two or more confining stresses; None when N_phi <= 1 or too few peaks."""
+    """(c in Pa, phi in rad) through {sigma3: sigma1 peak} (``equations.mohr_coulomb_principal``, eq. 23);
+    None when fewer than two peaks or the line gives no positive c and phi (N_phi <= 1 or intercept <= 0)."""
     if len(peaks) < 2:
         return None
-    slope, intercept = np.polyfit(np.array(list(peaks)), np.array(list(peaks.values())), 1)
-    if not slope > 1 or not intercept > 0:
+    try:
+        c, phi = eq.mohr_coulomb_principal(list(peaks), list(peaks.values()))
+    except InputError:
         return None
-    c, phi = eq.eq23_c_phi(float(slope), float(intercept))
-    return float(c), float(phi)
+    return (c, phi) if c > 0 and phi > 0 else None
 
 
 # --- the Jacobian seeded from the SLT relations -----------------------------------------------------

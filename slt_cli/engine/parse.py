@@ -29,10 +29,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from .. import equations as eq
-from ..errors import InputError, ParseError
+from ..errors import ParseError
 from .kinds import KINDS
 from .series import E_WINDOW, elastic_window, read_result, stored_spec, text  # noqa: F401 (the parser's API)
 
@@ -63,33 +60,3 @@ def macro_properties(h5_path, kinds=KINDS) -> dict:
         raise ParseError(f"{res['path']}: unknown test kind {kind!r}")
     kinds[kind].parse(res, stored_spec(res).get("loading", {}), out)
     return out
-
-
-def mohr_coulomb(normal_stresses, peaks) -> tuple[float, float]:
-    """Least-squares line tau = c + sigma tan(phi) through (normal stress, peak shear stress) pairs.
-
-    Returns (c in Pa, phi in radians).  Needs at least two distinct normal stresses.
-    """
-    s = np.asarray(normal_stresses, dtype=float)
-    t = np.asarray(peaks, dtype=float)
-    if s.shape != t.shape or s.ndim != 1:
-        raise InputError("mohr_coulomb: normal stresses and peaks must be two lists of equal length")
-    ok = np.isfinite(s) & np.isfinite(t)
-    s, t = s[ok], t[ok]
-    if len(np.unique(s)) < 2:
-        raise InputError("mohr_coulomb: needs peaks at two or more different normal stresses")
-    slope, intercept = np.polyfit(s, t, 1)
-    return float(intercept), float(math.atan(slope))
-
-
-def mohr_coulomb_principal(confinings, sigma1_peaks) -> tuple[float, float]:
-    """c, phi from biaxial peaks: sigma1 = 2c tan(45+phi/2) + sigma3 tan^2(45+phi/2) (eq. 23)."""
-    s3 = np.asarray(confinings, dtype=float)
-    s1 = np.asarray(sigma1_peaks, dtype=float)
-    if len(np.unique(s3)) < 2:
-        raise InputError("mohr_coulomb_principal: needs peaks at two or more confining stresses")
-    slope, intercept = np.polyfit(s3, s1, 1)
-    if slope <= 0:
-        raise InputError("mohr_coulomb_principal: sigma1 does not grow with confinement; no friction angle")
-    c, phi = eq.eq23_c_phi(slope, intercept)
-    return float(c), float(phi)

@@ -18,7 +18,6 @@ import numpy as np
 from .. import equations as eq
 from ..files import atomic
 from ..lookup import Cell
-from ..engine.parse import mohr_coulomb as envelope
 from . import provenance
 
 # Strength-ratio bins of tables 7 and 12 (tau_cs/sigma_cn); [1, 1] gives only a + b.
@@ -47,37 +46,20 @@ class FitResult:
 
 # --- numerics -----------------------------------------------------------------------------------
 
-def r_squared(y, yhat) -> float:
-    y, yhat = np.asarray(y, float), np.asarray(yhat, float)
-    ss_tot = float(np.sum((y - y.mean()) ** 2))
-    ss_res = float(np.sum((y - yhat) ** 2))
-    if ss_tot == 0.0:
-        return 1.0 if ss_res == 0.0 else 0.0
-    return 1.0 - ss_res / ss_tot
-
-
 def linear(X, y) -> tuple[np.ndarray, float]:
     """Least squares y = X @ coef (no implicit intercept): coef and R^2."""
     X = np.atleast_2d(np.asarray(X, float))
     if X.shape[0] != len(y):
         X = X.T
     coef, *_ = np.linalg.lstsq(X, np.asarray(y, float), rcond=None)
-    return coef, r_squared(y, X @ coef)
+    return coef, eq.r_squared(y, X @ coef)
 
 
 def curve(f, x, y, p0, bounds=(-np.inf, np.inf)) -> tuple[np.ndarray, float]:
     from scipy.optimize import curve_fit
 
     popt, _ = curve_fit(f, np.asarray(x, float), np.asarray(y, float), p0=p0, bounds=bounds, maxfev=20000)
-    return popt, r_squared(y, f(np.asarray(x, float), *popt))
-
-
-def mohr_coulomb(normal_stresses, peaks) -> tuple[float, float, float]:
-    """(c, tan(phi), R^2) of tau = c + sigma tan(phi) over a test's normal stresses (same units as in)."""
-    sn, tp = np.asarray(normal_stresses, float), np.asarray(peaks, float)
-    c, phi = envelope(sn, tp)  # the parser's fit is the one `slt run` reports; R^2 is ours
-    tanphi = math.tan(phi)
-    return float(c), float(tanphi), r_squared(tp, c + tanphi * sn)
+    return popt, eq.r_squared(y, f(np.asarray(x, float), *popt))
 
 
 def _ok(frame, column: str):
@@ -199,7 +181,7 @@ def shear_envelopes(frame, by: list[str]):
         sn = g["normal_stress_MPa"].to_numpy(float)
         row = dict(zip(by, key), n_runs=len(g), n_normal_stresses=_distinct(sn))
         if row["n_normal_stresses"] >= 2:
-            c, tanphi, r2 = mohr_coulomb(sn, g["tau_peak_MPa"].to_numpy(float))
+            c, tanphi, r2 = eq.mohr_coulomb(sn, g["tau_peak_MPa"].to_numpy(float))
             row.update(c_MPa=c, tan_phi=tanphi, phi_deg=math.degrees(math.atan(tanphi)), r2=r2)
         rows.append(row)
     cols = by + ["n_runs", "n_normal_stresses", "c_MPa", "tan_phi", "phi_deg", "r2"]

@@ -86,7 +86,7 @@ def runs(profile: str = "smoke", seed: int = 1, factors=FACTORS) -> list[definit
 
 def responses(frame) -> tuple[dict[str, list[float]], list[str]]:
     """Per response its 12 values (design-row order; NaN where a run did not finish ok), and notes."""
-    from .fit import mohr_coulomb
+    from ..equations import mohr_coulomb
 
     n = int(frame["design_row"].max()) + 1 if len(frame) else 0
     out = {name: [math.nan] * n for name in RESPONSES}
