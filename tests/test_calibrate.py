@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from slt_cli.calibrate import analytic as A
-from slt_cli.calibrate import calibrate, paper_case
+from slt_cli.calibrate import paper_case
 from slt_cli.cli import cli
 from slt_cli.inputs import load as load_input
 from slt_cli.lookup import load as load_tables
@@ -120,11 +120,9 @@ def test_without_analytic_flag_the_default_mode_needs_yade(tmp_path, monkeypatch
     assert res.stdout == "" and not (tmp_path / "out/runs").exists()
 
 
-def test_calibrate_api_takes_a_verify_step():
-    inp, tables = load_input(SANDSTONE), load_tables("paper")
-    seen = {}
-    out = calibrate(inp, tables, verify=lambda i, r: seen.setdefault("start", r) and "verified")
-    assert out == "verified" and seen["start"].kk == pytest.approx(2.172, abs=0.002)
+def test_analytic_step_is_the_start_the_command_hands_the_loop():
+    start = A.calibrate_analytic(load_input(SANDSTONE), load_tables("paper"))
+    assert start.kk == pytest.approx(2.172, abs=0.002)
 
 
 def test_other_rock_has_no_paper_comparison(tmp_path):

@@ -394,7 +394,7 @@ def _parse(path) -> dict:
 
 
 def verify(inp: CalibrationInput, start: AnalyticResult, settings: Settings | None = None, **kw) -> dict:
-    """The ``verify`` step of ``calibrate.calibrate``: returns the report object (SI)."""
+    """The calibration by simulation from the analytic ``start``: returns the report object (SI)."""
     v = Verification(inp, start, settings or Settings(), **kw)
     try:
         return v.run()

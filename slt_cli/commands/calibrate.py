@@ -126,8 +126,8 @@ def calibrate(ctx, file, analytic, dry_run, as_json, tables_opt, profile, seed, 
               timeout, max_iter, max_runs, n_seeds, tolerance, bond_range, approach, template_root):
     """Calibrate contact-bond micro-parameters for the rock described in FILE.yaml."""
     from .. import inputs
-    from ..calibrate import calibrate as run_calibration
     from ..calibrate import paper_case
+    from ..calibrate.analytic import calibrate_analytic
 
     if analytic and dry_run:  # the analytic mode runs nothing: there is no plan of runs to show
         raise click.UsageError("--dry-run shows the runs of a calibration by simulation; --analytic runs none: "
@@ -165,25 +165,21 @@ def calibrate(ctx, file, analytic, dry_run, as_json, tables_opt, profile, seed, 
                                      "the report folder (--report)"))
     from .. import progress
     shown = progress.shown(as_json)
-    held = {}
+
+    def say(msg):
+        if not as_json:
+            progress.echo(f"slt: {msg}", shown)
+
+    start = calibrate_analytic(inp, tables)  # section 4's answer: the simulated loop starts from it
+    for w in start.warnings:  # coefficients read beyond the tables: the loop corrects the start
+        progress.echo(f"slt: warning: {w}", shown)
     # the bar counts distinct runs against the budget (its ETA is the budget's: the loop may stop sooner)
     with progress.runs_bar(settings.max_runs, f"calibrate {inp.name}, runs of the budget", shown) as bar:
-        def say(msg):
-            if not as_json:
-                progress.echo(f"slt: {msg}", shown)
-
-        def verify_step(i, start):
-            held["start"] = start
-            for w in start.warnings:  # coefficients read beyond the tables: the loop corrects the start
-                progress.echo(f"slt: warning: {w}", shown)
-            return V.verify(i, start, settings, progress=say, tables=tables, on_run=progress.distinct_runs(bar))
-
         try:
-            doc = run_calibration(inp, tables, verify=verify_step)
+            doc = V.verify(inp, start, settings, progress=say, tables=tables, on_run=progress.distinct_runs(bar))
         except KeyboardInterrupt:
             raise Interrupted(f"finished runs are kept in {out_dir}; rerun the same command to resume") from None
 
-    start = held["start"]
     doc["input"] = {"file": str(file), **inp.model_dump()}
     comparison = None
     if paper_case.is_paper_sandstone(inp):
@@ -293,10 +289,10 @@ def summary(doc: dict) -> str:
 
 
 def _dry_run(inp, tables, settings, as_json) -> None:
-    from ..calibrate import calibrate as run_calibration
+    from ..calibrate.analytic import calibrate_analytic
     from . import calibrate_dry_run
 
-    start = run_calibration(inp, tables, verify=None)
+    start = calibrate_analytic(inp, tables)
     for w in start.warnings:
         click.echo(f"slt: warning: {w}", err=True)
     d = calibrate_dry_run.plan(inp, start, settings)
@@ -304,11 +300,11 @@ def _dry_run(inp, tables, settings, as_json) -> None:
 
 
 def _analytic(inp, tables, file, as_json) -> None:
-    from ..calibrate import calibrate as run_calibration
     from ..calibrate import paper_case
+    from ..calibrate.analytic import calibrate_analytic
     from ..calibrate.report import render
 
-    result = run_calibration(inp, tables, verify=None)
+    result = calibrate_analytic(inp, tables)
     comparison = paper_case.compare(inp, result) if paper_case.is_paper_sandstone(inp) else None
     if as_json:
         doc = result.as_dict()
