@@ -55,3 +55,17 @@ def test_calibration_and_plan_fits_are_the_same_fit():
                           "tau_peak_MPa": [C / 1e6 + x * math.tan(PHI) for x in sn]})
     row = fit.shear_envelopes(frame, fit.GEOMETRY).iloc[0]
     assert row.c_MPa == pytest.approx(C / 1e6) and row.phi_deg == pytest.approx(35.0) and row.r2 == pytest.approx(1)
+
+
+def test_a_seeds_values_get_c_phi_only_with_every_lab_peak():
+    lab = [{"confining": 2e6}, {"confining": 10e6}]
+    vals = {"fc": 60e6}
+    for t in lab:
+        vals.update(levers.run_values("biaxial", t["confining"], {"sigma1_peak": eq.eq23(C, PHI, t["confining"])}))
+    vals.update(levers.run_values("ucs", 0.0, {"fc": 60e6, "E": 9e9, "nu": math.nan, "E_window_top": 0.5}))
+    assert set(vals) == {"fc", "E", "triaxial@2MPa", "triaxial@10MPa"}  # nu not finite: left out
+    levers.add_mohr_coulomb(vals, lab)
+    assert (vals["c"], vals["phi"]) == pytest.approx((C, PHI))
+    short = {"triaxial@2MPa": vals["triaxial@2MPa"]}
+    levers.add_mohr_coulomb(short, lab)
+    assert "c" not in short

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import equations as eq
+from ..engine.kinds import KINDS
 from ..equations import BOND_RANGE_MAX
 from ..errors import InputError
 from . import reach
@@ -168,6 +169,23 @@ def mohr_coulomb(peaks: dict) -> tuple[float, float] | None:
     except InputError:
         return None
     return (c, phi) if c > 0 and phi > 0 else None
+
+
+def run_values(kind: str, confining: float, macro: dict) -> dict:
+    """The target values one finished run gives (finite ones only): a biaxial its sigma1 peak under its
+    ``triaxial_name``, another test what its kind gives a calibration (``Kind.takes``)."""
+    names = {"sigma1_peak": triaxial_name(confining)} if kind == "biaxial" else {q: q for q in KINDS[kind].takes}
+    return {name: float(macro[q]) for q, name in names.items()
+            if macro.get(q) is not None and math.isfinite(macro[q])}
+
+
+def add_mohr_coulomb(vals: dict, triaxial: list) -> None:
+    """One seed's c and phi (eq. 23) into its values ``vals``, when it holds every lab peak of ``triaxial``."""
+    peaks = {t["confining"]: vals[triaxial_name(t["confining"])] for t in triaxial
+             if triaxial_name(t["confining"]) in vals}
+    mc = mohr_coulomb(peaks) if len(peaks) == len(triaxial) else None
+    if mc:
+        vals["c"], vals["phi"] = mc
 
 
 # --- the Jacobian seeded from the SLT relations -----------------------------------------------------

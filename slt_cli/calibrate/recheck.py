@@ -6,8 +6,6 @@ with the seeds' spread.  Each run's spec is the one ``slt run`` and ``slt calibr
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import levers as L
@@ -39,24 +37,12 @@ def specs(doc: dict, micro: dict, profile: str, seeds) -> list[tuple[str, str, i
 
 
 def values(doc: dict, macros: dict) -> dict:
-    """{seed: {target: value}} from {(kind, confining, seed): macro properties}."""
-    from ..engine.kinds import KINDS
+    """{seed: {target: value}} from {(kind, confining, seed): macro properties} (as a calibration reads them)."""
     by_seed: dict = {}
     for (kind, conf, seed), m in macros.items():
-        vals = by_seed.setdefault(seed, {})
-        if kind == "biaxial":
-            if m.get("sigma1_peak") is not None and math.isfinite(m["sigma1_peak"]):
-                vals[L.triaxial_name(conf)] = float(m["sigma1_peak"])
-            continue
-        for q in KINDS[kind].takes:
-            if m.get(q) is not None and math.isfinite(m[q]):
-                vals[q] = float(m[q])
+        by_seed.setdefault(seed, {}).update(L.run_values(kind, conf, m))
     for vals in by_seed.values():
-        peaks = {t["confining"]: vals[L.triaxial_name(t["confining"])] for t in doc["lab"].get("triaxial", [])
-                 if L.triaxial_name(t["confining"]) in vals}
-        mc = L.mohr_coulomb(peaks) if len(peaks) == len(doc["lab"].get("triaxial", [])) else None
-        if mc:
-            vals["c"], vals["phi"] = mc
+        L.add_mohr_coulomb(vals, doc["lab"].get("triaxial", []))
     return by_seed
 
 

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..engine.kinds import KINDS
 from ..engine.parse import macro_properties
 from ..engine.scenes import SCENES
 from ..errors import InputError, SetupError, TableError
@@ -234,23 +233,10 @@ class Verification:
                     self.failures.append({"set": name, "test": label, **{k: rec[k] for k in (
                         "status", "reason", "key", "log")}})
                 continue
-            macro = rec["macro"]
-            if kind == "biaxial":
-                v = macro.get("sigma1_peak")
-                if v is not None and math.isfinite(v):
-                    vals[L.triaxial_name(spec["loading"]["confining"])] = float(v)
-                continue
-            for q in KINDS[kind].takes:  # the real registry: settings.kinds only serves the runner
-                if macro.get(q) is not None and math.isfinite(macro[q]):
-                    vals[q] = float(macro[q])
+            vals.update(L.run_values(kind, spec["loading"].get("confining", 0.0), rec["macro"]))
         if full and {"c", "phi"} & set(self.names):
             for seed in seeds:  # Mohr-Coulomb c and phi of the biaxial peaks (eq. 23)
-                vals = t.by_seed.get(seed, {})
-                peaks = {x["confining"]: vals[L.triaxial_name(x["confining"])] for x in self.lab["triaxial"]
-                         if L.triaxial_name(x["confining"]) in vals}
-                mc = L.mohr_coulomb(peaks) if len(peaks) == len(self.lab["triaxial"]) else None
-                if mc:
-                    vals["c"], vals["phi"] = mc
+                L.add_mohr_coulomb(t.by_seed.get(seed, {}), self.lab["triaxial"])
         values, spread = {}, {}
         for tg in self.solver.targets:
             got = [t.by_seed[s][tg.name] for s in seeds if tg.name in t.by_seed.get(s, {})]
