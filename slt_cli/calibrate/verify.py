@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..engine.kinds import KINDS
 from ..engine.parse import macro_properties
+from ..engine.scenes import SCENES
 from ..errors import InputError, SetupError, TableError
 from ..inputs import CalibrationInput
 from ..paths import DEFAULT_OUT
@@ -50,7 +50,7 @@ class Settings:
     template_root: str | None = None
     approach: str | None = "none"  # the profile to iterate at before the target one: auto, none, a profile
     approach_runs: int = 40  # run budget at that cheaper profile (approach.py)
-    kinds: object = KINDS  # the registry the runner asks for a spec's packing, template and context
+    kinds: object = SCENES  # the registry the runner asks for a spec's packing, template and context
     executor: object = None  # engine.executor.ExecutorChoice (--executor); None: the local pool
 
     def as_dict(self) -> dict:
@@ -232,23 +232,10 @@ class Verification:
                     self.failures.append({"set": name, "test": label, **{k: rec[k] for k in (
                         "status", "reason", "key", "log")}})
                 continue
-            macro = rec["macro"]
-            if kind == "biaxial":
-                v = macro.get("sigma1_peak")
-                if v is not None and math.isfinite(v):
-                    vals[L.triaxial_name(spec["loading"]["confining"])] = float(v)
-                continue
-            for q in KINDS[kind].takes:  # the real registry: settings.kinds only serves the runner
-                if macro.get(q) is not None and math.isfinite(macro[q]):
-                    vals[q] = float(macro[q])
+            vals.update(L.run_values(kind, spec["loading"].get("confining", 0.0), rec["macro"]))
         if full and {"c", "phi"} & set(self.names):
             for seed in seeds:  # Mohr-Coulomb c and phi of the biaxial peaks (eq. 23)
-                vals = t.by_seed.get(seed, {})
-                peaks = {x["confining"]: vals[L.triaxial_name(x["confining"])] for x in self.lab["triaxial"]
-                         if L.triaxial_name(x["confining"]) in vals}
-                mc = L.mohr_coulomb(peaks) if len(peaks) == len(self.lab["triaxial"]) else None
-                if mc:
-                    vals["c"], vals["phi"] = mc
+                L.add_mohr_coulomb(t.by_seed.get(seed, {}), self.lab["triaxial"])
         values, spread = {}, {}
         for tg in self.solver.targets:
             got = [t.by_seed[s][tg.name] for s in seeds if tg.name in t.by_seed.get(s, {})]
@@ -378,7 +365,7 @@ def _parse(path) -> dict:
 
 
 def verify(inp: CalibrationInput, start: AnalyticResult, settings: Settings | None = None, **kw) -> dict:
-    """The ``verify`` step of ``calibrate.calibrate``: returns the report object (SI)."""
+    """The calibration by simulation from the analytic ``start``: returns the report object (SI)."""
     v = Verification(inp, start, settings or Settings(), **kw)
     try:
         return v.run()

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ..files import write_atomic
 from . import templates
-from .kinds import KINDS
+from .scenes import SCENES
 from .spec import canonical_json, run_key
 
 SCRIPT, LOG, RESULT, PACKING, FAILURE, LOCK, SPEC = (
@@ -42,7 +42,7 @@ class Planned:
     template: str
     template_hash: str
     packing: "Planned | None" = None
-    kinds: object = field(default=KINDS, repr=False, compare=False)  # the registry that planned it
+    kinds: object = field(default=SCENES, repr=False, compare=False)  # the registry that planned it
     legacy_key: str | None = None  # the key under raw-text template hashes (adoption.py)
 
     @property
@@ -69,7 +69,7 @@ class Planned:
         return path
 
 
-def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
+def plan_packing(pspec: dict, template_root=None, kinds=SCENES) -> Planned:
     template = kinds.template_for(pspec)
     th, raw = templates.template_hashes(template, template_root)
     legacy = run_key(pspec, raw)
@@ -77,7 +77,7 @@ def plan_packing(pspec: dict, template_root=None, kinds=KINDS) -> Planned:
                    template=template, template_hash=th, kinds=kinds, legacy_key=legacy)
 
 
-def plan_run(spec, template_root=None, kinds=KINDS) -> Planned:
+def plan_run(spec, template_root=None, kinds=SCENES) -> Planned:
     """The run's key and files; a test spec gets its packing's key, never its path.
     ``kinds``: the registry that knows the spec's kind (its packing, template and context).
     A ``Planned`` is returned as it is (planned once, passed through)."""
