@@ -30,7 +30,7 @@ def contexts() -> list[tuple[str, dict]]:
     out = []
     for spec in specs() + [scenes.test_spec("brazilian", profile="smoke", seed=1, brazilian_loading="walls")]:
         spec = dict(spec, packing_key="0123456789abcdef")
-        out.append((KINDS.template_for(spec), scenes.context(
+        out.append((scenes.SCENES.template_for(spec), scenes.context(
             spec, output="/o/runs/k/result.h5", packing_path="/o/packings/p/packing.h5", run_key="k",
             template_hash="h")))
     pspec = genesis.packing_spec(width=5e-3, height=5e-3, rmin=2e-4, ratio=1.67, seed=1)
