@@ -24,7 +24,7 @@ def _rendered(kind, micro=None, **cbm):
     ctx = scenes.context(spec, output="/slt-out/runs/fedcba9876543210/result.h5",
                          packing_path="/slt-out/packings/0123456789abcdef/packing.h5",
                          run_key="fedcba9876543210", template_hash="golden")
-    return templates.render(KINDS.template_for(spec), ctx), ctx
+    return templates.render(scenes.SCENES.template_for(spec), ctx), ctx
 
 
 def test_absent_or_zero_the_lever_leaves_spec_and_key_as_they_were():
