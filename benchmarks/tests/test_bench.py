@@ -214,3 +214,17 @@ def test_roundtrip_errors_against_the_lab_are_named_as_the_report_names_targets(
     got = errors_against(sim, lab)
     assert got == pytest.approx({"E": 0.0, "nu": 0.25, "fc": -0.1, "triaxial@1MPa": 0.1, "sigma_t": 0.1})
     assert list(got) == ["E", "nu", "fc", "triaxial@1MPa", "sigma_t"]
+
+
+def test_the_strength_ratio_relation_is_what_the_committed_runs_give(tmp_path, capsys):
+    """tables/yade/reach/strength_ratio.csv is regenerated from the committed plan results and docs/data."""
+    from pathlib import Path
+
+    from benchmarks.research import strength_ratio_jacobian as srj
+
+    out = tmp_path / "strength_ratio.csv"
+    assert srj.main(["--curve", str(out)]) == 0
+    shipped = Path(srj.ROOT) / "tables" / "yade" / "reach" / "strength_ratio.csv"
+    assert out.read_text() == shipped.read_text()
+    printed = capsys.readouterr().out
+    assert "| 0.5-0.75 |" in printed and "## 4. The relation" in printed
