@@ -68,3 +68,58 @@ def test_a_long_bond_range_costs_what_the_map_measured(measured):
     plain, _ = model.run_cost(scenes.test_spec("ucs", profile="smoke"))
     far, how = model.run_cost(scenes.test_spec("ucs", {"bond_range": 1.0}, profile="smoke"))
     assert far == pytest.approx(6.0 * plain, rel=0.05) and "bond range 1" in how
+
+
+RELATION = """profile,strength_ratio,fc_factor,sigma_t_factor,fc_over_sigma_t_factor
+smoke,0.5,0.5,0.55,0.9091
+smoke,1.0,0.8,0.9,0.8889
+smoke,2.0,1.0,1.0,1.0
+smoke,4.0,1.0,1.0,1.0
+"""
+
+
+@pytest.fixture
+def relation(tmp_path, monkeypatch):
+    path = tmp_path / "strength_ratio.csv"
+    path.write_text(RELATION)
+    monkeypatch.setattr(reach, "RATIO_CURVE", path)
+    return reach.ratio_relation("smoke")
+
+
+def test_the_ratio_is_read_off_the_relations_rising_branch(relation):
+    # fc/sigma_t 0.909 at 0.5 and 0.889 at 1 (flat within FLAT: the foot), 1.0 from 2 on (the top)
+    assert relation.branch(0.5) == (1.0, 2.0)
+    assert relation.factor(1.0) == pytest.approx(0.8 / 0.9)
+    # 6.25 % more fc/sigma_t than at 1: ln-linear between 1 (0.889) and 2 (1.0)
+    t = math.log(1.0625) / math.log(0.9 / 0.8)
+    assert relation.ratio_for(1.0, math.log(1.0625)) == pytest.approx(2 ** t)
+    assert relation.ratio_for(1.0, 0.3) == 2.0            # beyond the top: the top
+    assert relation.ratio_for(2.0, -0.3) == 1.0           # below the foot: the foot
+    assert relation.ratio_for(2.0, 0.1) is None           # the top asked to rise: no ratio does it
+    assert relation.ratio_for(0.5, -0.1) is None          # the foot asked to fall: nor here
+    s = relation.slopes(1.0)  # chords over 1/sqrt 2 .. sqrt 2
+    lo, hi = 2 ** -0.5, 2 ** 0.5
+    # fc ln-linear in ln ratio: 0.5 at 0.5, 0.8 at 1, 1.0 at 2
+    fc_lo = math.log(0.5) + (math.log(lo) - math.log(0.5)) / math.log(2) * math.log(0.8 / 0.5)
+    fc_hi = math.log(0.8) + (math.log(hi) - math.log(1.0)) / math.log(2) * math.log(1.0 / 0.8)
+    assert s["fc"] == pytest.approx((fc_hi - fc_lo) / math.log(2))
+    assert relation.ln("fc", hi) == pytest.approx(fc_hi)
+
+
+def test_the_measured_relation_is_flat_where_the_brazilian_follows_tau_cs():
+    """The shipped relation (docs/strength-ratio-jacobian.md): below ~1 the Brazilian sigma_t follows the ratio
+    as fc does, so fc/sigma_t hardly moves there; it rises by 10-20 % to its top at a ratio of 2-2.5."""
+    for profile in ("smoke", "fast"):
+        rel = reach.ratio_relation(profile)
+        assert rel.profile == profile
+        foot, top = rel.branch(0.5)
+        assert 0.7 <= foot <= 1.3 and 2.0 <= top <= 2.5, (profile, foot, top)
+        assert 1.1 <= rel.factor(top) / rel.factor(foot) <= 1.2
+        s = rel.slopes(0.6)
+        assert s["sigma_t"] > 0.5 and abs(s["fc"] - s["sigma_t"]) < 0.2, s
+    assert reach.ratio_relation("paper").profile == "fast"
+
+
+def test_without_the_relation_file_there_is_none(tmp_path, monkeypatch):
+    monkeypatch.setattr(reach, "RATIO_CURVE", tmp_path / "none.csv")
+    assert reach.ratio_relation("fast") is None

@@ -50,8 +50,15 @@ def _read(path) -> tuple:
     if not path.is_file():
         return ()
     with path.open() as f:
-        return tuple({k: (v if k == "profile" else float(v)) for k, v in r.items() if v != ""}
-                     for r in csv.DictReader(f))
+        return tuple({k: _value(v) for k, v in r.items() if v != ""} for r in csv.DictReader(f))
+
+
+def _value(v: str):
+    """A number, or the text of a label column (profile, where a column came from)."""
+    try:
+        return float(v)
+    except ValueError:
+        return v
 
 
 def rows(profile: str, ratio: float | None = START_RATIO) -> tuple[str, list[dict]]:
@@ -118,3 +125,101 @@ def largest_gamma(profile: str) -> float:
     """The longest bond range the map holds (the calibration's lever stays within what was measured)."""
     _, rs = rows(profile, None)
     return max((r["bond_range"] for r in rs), default=0.0)
+
+
+# --- fc/sigma_t against the strength ratio at gamma 0 ---------------------------------------------------
+
+# tables/yade/reach/strength_ratio.csv (benchmarks/research/strength_ratio_jacobian.py, from the committed
+# runs; docs/strength-ratio-jacobian.md): per profile and tau_cs/sigma_cn, fc and sigma_t at a fixed sigma_cn
+# over their values at ratio 3, and fc/sigma_t's factor
+RATIO_CURVE = YADE_TABLES / "reach" / "strength_ratio.csv"
+FLAT = 0.03  # ln: fc/sigma_t within this of the curve's bottom (top) counts as its flat foot (plateau)
+SLOPE_SPAN = 2 ** 0.5  # the seeded slopes are chords over ratio / SLOPE_SPAN .. ratio x SLOPE_SPAN
+
+
+@dataclass(frozen=True)
+class RatioRelation:
+    """fc/sigma_t against tau_cs/sigma_cn as measured at gamma 0: flat at the foot (the Brazilian and the UCS
+    both follow tau_cs), rising on a branch (sigma_t follows sigma_cn, fc still tau_cs), flat at the top."""
+    profile: str
+    ratios: tuple
+    fc: tuple             # fc factor (fixed sigma_cn) at each ratio
+    sigma_t: tuple        # sigma_t factor
+
+    def ln(self, key: str, ratio: float) -> float:
+        """ln of the fc or sigma_t factor at ``ratio`` (ln-interpolated in the ratio)."""
+        return float(_lnterp(self.ratios, [math.log(v) for v in getattr(self, key)], ratio))
+
+    def factor(self, ratio: float) -> float:
+        """fc/sigma_t at ``ratio`` over its value at the top (ln-interpolated)."""
+        return math.exp(self.ln("fc", ratio) - self.ln("sigma_t", ratio))
+
+    def slopes(self, ratio: float) -> dict:
+        """d ln fc and d ln sigma_t / d ln ratio at a fixed sigma_cn near ``ratio``: the chord over a factor
+        SLOPE_SPAN either side (an iteration's step in the ratio), within the measured ratios."""
+        a = max(self.ratios[0], min(ratio, self.ratios[-1]) / SLOPE_SPAN)
+        b = min(self.ratios[-1], max(ratio, self.ratios[0]) * SLOPE_SPAN)
+        return self.chord(a, b)
+
+    def chord(self, a: float, b: float) -> dict:
+        """d ln fc and d ln sigma_t / d ln ratio from ratio a to b (0 for a = b)."""
+        if abs(math.log(b / a)) < 1e-9:
+            return {"fc": 0.0, "sigma_t": 0.0}
+        return {k: (self.ln(k, b) - self.ln(k, a)) / math.log(b / a) for k in ("fc", "sigma_t")}
+
+    def _envelope(self) -> list[float]:
+        """The largest non-decreasing curve under fc/sigma_t's factor (the branch the ratio can climb)."""
+        q = [self.factor(r) for r in self.ratios]
+        return [min(q[i:]) for i in range(len(q))]
+
+    def branch(self, lo: float) -> tuple[float, float]:
+        """(foot, top): the ratios, from ``lo`` up, where the rising branch starts and ends."""
+        rs = [r for r in self.ratios if r >= lo] or [self.ratios[-1]]
+        env = self._envelope()[len(self.ratios) - len(rs):]
+        foot = max(r for r, e in zip(rs, env) if math.log(e / env[0]) <= FLAT)
+        top = min(r for r, e in zip(rs, env) if math.log(env[-1] / e) <= FLAT / 3)
+        return foot, max(foot, top)
+
+    def ratio_for(self, ratio: float, change: float, lo: float = 0.0) -> float | None:
+        """The ratio where fc/sigma_t is exp(change) times that at ``ratio``, on the rising branch (its foot
+        or top when the change goes beyond them); None when the branch holds no ratio in that direction (the
+        foot asked to fall further, the top to rise): there the ratio does not move fc/sigma_t."""
+        foot, top = self.branch(lo)
+        want = math.log(self.factor(ratio)) + change
+        rs = [r for r in self.ratios if foot <= r <= top]
+        env = dict(zip(self.ratios, self._envelope()))
+        if want >= math.log(env[top]):
+            new = top
+        elif want <= math.log(env[foot]):
+            new = foot
+        else:
+            k = next(i for i in range(1, len(rs)) if math.log(env[rs[i]]) >= want)
+            a, b = rs[k - 1], rs[k]
+            fa, fb = math.log(env[a]), math.log(env[b])
+            new = math.exp(math.log(a) + (want - fa) / (fb - fa) * math.log(b / a)) if fb > fa else b
+        if (change > 0 and new <= ratio * (1 + 1e-9)) or (change < 0 and new >= ratio * (1 - 1e-9)):
+            return None
+        return new
+
+
+def _lnterp(xs, ys, x: float) -> float:
+    """ys linear in ln x between the points, constant beyond the ends."""
+    lx = [math.log(v) for v in xs]
+    t = math.log(x)
+    if t <= lx[0]:
+        return ys[0]
+    if t >= lx[-1]:
+        return ys[-1]
+    k = next(i for i in range(1, len(lx)) if lx[i] >= t)
+    return ys[k - 1] + (t - lx[k - 1]) / (lx[k] - lx[k - 1]) * (ys[k] - ys[k - 1])
+
+
+def ratio_relation(profile: str) -> RatioRelation | None:
+    """The measured relation at ``profile`` (or its fallback); None without the file."""
+    rows = _read(RATIO_CURVE)
+    for p in FALLBACK.get(profile, (profile,)):
+        got = sorted((r for r in rows if r["profile"] == p), key=lambda r: r["strength_ratio"])
+        if len(got) >= 2:
+            return RatioRelation(p, tuple(r["strength_ratio"] for r in got), tuple(r["fc_factor"] for r in got),
+                                 tuple(r["sigma_t_factor"] for r in got))
+    return None
