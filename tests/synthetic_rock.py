@@ -86,14 +86,14 @@ def start_for(lab):
 
 
 def calibrate(model, lab, names=("E", "nu", "fc", "triaxial", "sigma_t"), tolerance=0.1, bond_range=0.0,
-              seeds=(1, 2), max_iter=8, budget=30):
+              seeds=(1, 2), max_iter=8, budget=30, profile=None):
     cands = start_for(lab)
     g = auto_bond_range(lab) if bond_range == "auto" else bond_range
     if g:  # as verify.candidates: shifted by the seeded slopes
         cands = [(n, {**m, "bond_range": g, "E_c": m["E_c"] * math.exp(-GAMMA_SLOPES["E"] * g),
                       **{k: m[k] * math.exp(-GAMMA_SLOPES["sigma_t" if n == "brazilian" else "fc"] * g)
                          for k in ("sigma_cn", "tau_cs")}}) for n, m in cands]
-    solver = make_solver(lab, names, cands[0][1], COEFS, tolerance, bond_range=bond_range)
+    solver = make_solver(lab, names, cands[0][1], COEFS, tolerance, bond_range=bond_range, profile=profile)
     box = [solver]
     n_tx = len(lab["triaxial"]) if "triaxial" in names else 0
 
@@ -115,3 +115,38 @@ def sandstone_like():
     lab = {"sigma_t": 5.99e6, "fc": 64e6, "E": 9.195e9, "nu": 0.226,
            "triaxial": [{"confining": 1e6, "peak": 0.95 * 64e6 + 3.0e6}, {"confining": 6e6, "peak": 0.95 * 64e6 + 18e6}]}
     return model, lab
+
+
+class MeasuredRatioModel(Model):
+    """YADE's CBM against the strength ratio as measured (tables/yade/reach/strength_ratio.csv at ``profile``):
+    fc and sigma_t at a fixed sigma_cn follow the measured factors, so fc/sigma_t is flat below a ratio of
+    ~1.25 and rises to its top at 2-2.5; the biaxial peaks' slope N_phi grows with the ratio (log-log 0.5, the
+    triaxial probe) and mu moves it only below 1.7 and at low ratios.  Each run's values scatter by
+    ``noise`` (a uniform draw from the set, seed and property: another set or seed, another draw)."""
+
+    FC_TOP, SIGMA_T_TOP = 1.83, 0.351  # fc/sigma_cn and sigma_t/sigma_cn at the top, kk 3.5 (table 3's model, fast)
+
+    def __init__(self, profile="fast", noise=0.0, salt=0):
+        from slt_cli.calibrate.reach import ratio_relation
+        super().__init__(noise=noise)
+        self.rel, self.salt = ratio_relation(profile), salt
+
+    def draw(self, m, seed, what):
+        import hashlib
+        key = repr((round(m["sigma_cn"]), round(m["tau_cs"]), round(m["kk"], 4), round(m["mu"], 4), seed, what)
+                   + ((self.salt,) if self.salt else ()))
+        u = int(hashlib.sha256(key.encode()).hexdigest()[:12], 16) / 16 ** 12
+        return 1 + self.noise * math.sqrt(3) * (2 * u - 1)
+
+    def macro(self, m, seed):
+        c, kk, r = COEFS, m["kk"], m["tau_cs"] / m["sigma_cn"]
+        fc = (m["sigma_cn"] * self.FC_TOP * math.exp(self.rel.ln("fc", r)) * (kk / 3.5) ** -0.2
+              * self.draw(m, seed, "fc"))
+        st = (m["sigma_cn"] * self.SIGMA_T_TOP * math.exp(self.rel.ln("sigma_t", r)) * (kk / 3.5) ** -0.17
+              * self.draw(m, seed, "sigma_t"))
+        shape = (c["e_U"] + c["f_U"] / (kk + c["g_U"])) / (c["e_U"] + c["f_U"] / (3.5 + c["g_U"]))
+        mu_slope = 0.3 * min(1.0, max(0.0, math.log(3.0 / r) / math.log(3.0)))
+        n = 4.3 * (r / 2) ** 0.5 * (min(m["mu"], 1.7) / 1.7) ** mu_slope
+        bx = 0.9 * self.draw(m, seed, "tx")
+        return {"sigma_t": st, "fc": fc, "E": m["E_c"] * 0.6036 * shape, "nu": (kk - 1) / (2.05 * kk + 1),
+                "tx": lambda s3: bx * fc + s3 * n}

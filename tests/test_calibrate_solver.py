@@ -13,7 +13,8 @@ from slt_cli.calibrate.levers import (
 from slt_cli.calibrate.loop import make_solver, run_loop
 from slt_cli.calibrate.solver import Point, Solver
 
-from synthetic_rock import COEFS, TRUTH, Model, calibrate, evaluator, sandstone_like, start_for
+from simulated_lab import mean_lab
+from synthetic_rock import COEFS, TRUTH, MeasuredRatioModel, Model, calibrate, evaluator, sandstone_like, start_for
 
 
 @pytest.fixture(autouse=True)
@@ -63,6 +64,54 @@ def test_a_triaxial_slope_set_by_the_strength_ratio_is_met_with_mu_inert(monkeyp
     monkeypatch.setattr("slt_cli.calibrate.levers.N_PHI_RATIO_SLOPE", 0.0)
     solver, res = calibrate(RatioSlopeModel(noise=0.02), model.lab(truth), tolerance=0.05)
     assert not res.converged
+
+
+@pytest.mark.parametrize("truth, salt", [
+    ({**TRUTH, "sigma_cn": 60e6, "tau_cs": 180e6, "kk": 3.5, "mu": 1.7}, 0),   # ratio 3
+    ({**TRUTH, "sigma_cn": 25e6, "tau_cs": 50e6, "kk": 3.5, "mu": 0.6}, 1),    # ratio 2
+])
+def test_a_rock_at_ratio_2_or_3_keeps_its_ratio_and_its_sigma_t(truth, salt):
+    """Issue 26 at fast: a rock whose true tau_cs/sigma_cn is 2 or 3, its lab the mean of three specimens.
+    One set's fc/sigma_t scatters by the seed about as much as the ratio moves it (+12-16 % from the foot to
+    the top of the measured relation), so the candidates' secants (ratios 1 and 2) can point the wrong way;
+    the ratio step reads the ratio off the relation from every set run so far."""
+    model = MeasuredRatioModel("fast", noise=0.04, salt=salt)
+    lab = mean_lab([model.lab(truth, seed=s) for s in (7, 8, 9)])
+    solver, res = calibrate(model, lab, profile="fast")
+    assert res.converged and res.runs <= 30, (res.stop_reason, solver.given_up)
+    assert solver.given_up == {}
+    ratios = [p.micro["tau_cs"] / p.micro["sigma_cn"] for p in solver.points]
+    assert min(ratios) >= 0.75, ratios
+    # as before the measured relation (table 7's slopes, sigma_t's 0): the ratio runs to its lower bound in
+    # the first iteration and stays there, where fc/sigma_t is at the relation's foot; mu climbs, a target
+    # is given up and the budget ends the search
+    model = MeasuredRatioModel("fast", noise=0.04, salt=salt)
+    solver, res = calibrate(model, lab)
+    ratios = [p.micro["tau_cs"] / p.micro["sigma_cn"] for p in solver.points[3:]]
+    assert not res.converged and max(ratios) <= 0.6 and solver.given_up, (ratios, solver.given_up)
+    assert max(p.micro["mu"] for p in solver.points) > 2 * truth["mu"]
+
+
+def test_the_ratio_step_sets_the_ratio_from_fc_over_sigma_t_before_the_peaks():
+    truth = {**TRUTH, "sigma_cn": 60e6, "tau_cs": 180e6, "kk": 3.5, "mu": 1.7}
+    model = MeasuredRatioModel("fast", noise=0.04)
+    lab = mean_lab([model.lab(truth, seed=s) for s in (7, 8, 9)])
+    solver, res = calibrate(model, lab, profile="fast")
+    step = next(e for e in solver.events if e.startswith("strength ratio "))
+    assert "the lab's fc/sigma_t is +" in step and "before the peaks and mu" in step, step
+    first = res.log[1]
+    assert first["stage"] == "iteration 1"
+    assert first["micro"]["tau_cs"] / first["micro"]["sigma_cn"] == pytest.approx(solver.relation.branch(0.5)[1],
+                                                                                  rel=0.01)
+    assert solver.ratio_steps == 1
+    # the measured relation seeds the ratio's entries of fc and sigma_t
+    start = start_for(lab)[0][1]
+    act = levers(start, triaxial=True)
+    tg = targets(lab, ("fc", "sigma_t"))
+    J = seed_jacobian(start, tg, act, COEFS, relation=solver.relation)
+    slopes = solver.relation.slopes(start["tau_cs"] / start["sigma_cn"])
+    j = [lv.name for lv in act].index("strength_ratio")
+    assert J[0, j] == pytest.approx(slopes["fc"]) and J[1, j] == pytest.approx(slopes["sigma_t"])
 
 
 def test_exact_model_recovers_the_micro_parameters():

@@ -43,6 +43,15 @@ def fake(fake_yade):
     return fake_yade
 
 
+@pytest.fixture
+def paper_laws(monkeypatch, tmp_path):
+    """The fake's laws are the paper's (eq. 11: sigma_t follows sigma_cn alone), not YADE's measured fc and
+    sigma_t against the strength ratio (tables/yade/reach/strength_ratio.csv): a round trip that must meet
+    them within 1 % goes without that relation (tests/test_calibrate_solver.py runs the loop with it)."""
+    from slt_cli.calibrate import reach
+    monkeypatch.setattr(reach, "RATIO_CURVE", tmp_path / "no-relation.csv")
+
+
 def run(*args):
     return CliRunner().invoke(cli, ["calibrate", *args, "--template-root", TEMPLATE_ROOT],
                               obj={"kinds": scene.KINDS})
@@ -52,7 +61,7 @@ def _report_dir(tmp_path, name="synthetic_rock", profile="smoke"):
     return tmp_path / "out/calibrate" / name / profile
 
 
-def test_default_mode_converges_on_the_fakes_known_laws(fake, tmp_path):
+def test_default_mode_converges_on_the_fakes_known_laws(fake, paper_laws, tmp_path):
     f = synthetic_yaml(tmp_path, TRUTH2, tolerance="1%")
     res = run(f, "--out", str(tmp_path / "out"), "--json")
     assert res.exit_code == 0, res.output
@@ -119,7 +128,7 @@ def test_default_mode_converges_on_the_fakes_known_laws(fake, tmp_path):
     assert widest <= 11
 
 
-def test_human_summary_and_rerun_without_yade(fake, tmp_path, monkeypatch):
+def test_human_summary_and_rerun_without_yade(fake, paper_laws, tmp_path, monkeypatch):
     f = synthetic_yaml(tmp_path, TRUTH2, tolerance="1%")
     res = run(f, "--out", str(tmp_path / "out"))
     assert res.exit_code == 0, res.output

@@ -6,7 +6,8 @@ errors ln(sim/lab) with respect to the levers (log units, except the bond range)
   E_c            <-> E          eq. 16, E proportional to E_c; kk enters through e_U + f_U/(kk + g_U)
   kk             <-> nu         eq. 19, nu = (kk - 1)/(h_U kk + 1); also moves E (eq. 16) and fc (eqs. 12/13)
   sigma_cn       <-> sigma_t    eq. 11 (sigma_t proportional to sigma_cn), fc (eqs. 12/13)
-  strength_ratio <-> fc/sigma_t tau_cs/sigma_cn, free within STRENGTH_RATIO: table 7's fc = a sigma_cn + b tau_cs
+  strength_ratio <-> fc/sigma_t tau_cs/sigma_cn, free within STRENGTH_RATIO: table 7's fc = a sigma_cn + b tau_cs,
+                               or the measured fc and sigma_t against it (reach.RatioRelation)
   mu             <-> triaxial   eq. 26 (tan phi of plan H) through N_phi = tan^2(45 + phi/2)
   bond_range     <-> fc/sigma_t gamma (beyond the paper): bond pairs with gap <= gamma (R1 + R2); seeded
                                from the measured probe (docs/cbm-on-yade.md), no SLT relation
@@ -243,15 +244,23 @@ def n_phi(micro: dict, c: dict) -> tuple[float, float]:
 
 
 def seed_jacobian(micro: dict, tgts: list[Target], active: list[Lever], coefs: dict,
-                  tables=None) -> np.ndarray:
-    """d ln(property)/d lever at ``micro`` from eqs. 11-13, 16, 19, 26, table 7 and the bond-range probe."""
+                  tables=None, relation=None) -> np.ndarray:
+    """d ln(property)/d lever at ``micro`` from eqs. 11-13, 16, 19, 26, table 7 and the bond-range probe.
+
+    ``relation`` (reach.RatioRelation, the model's measured fc and sigma_t against the strength ratio at
+    gamma 0): the strength ratio's entries of fc and sigma_t come from it instead of table 7 (with sigma_t
+    0): on YADE the Brazilian follows tau_cs below a ratio of ~1.25 as the UCS does, so there fc/sigma_t
+    barely moves with the ratio (docs/strength-ratio-jacobian.md)."""
     r = micro["tau_cs"] / micro["sigma_cn"]
-    s_r = fc_ratio_slope(r, tables)
+    measured = relation.slopes(r) if relation is not None else None
+    s_r = measured["fc"] if measured else fc_ratio_slope(r, tables)
+    w_shear = min(1.0, max(0.0, s_r))
     n, dn = n_phi(micro, coefs)
     phi = 2 * (math.atan(math.sqrt(n)) - math.pi / 4)
     rows = {
-        "sigma_t": {"sigma_cn": 1.0, "bond_range": GAMMA_SLOPES["sigma_t"]},
-        "fc": {"sigma_cn": 1.0, "strength_ratio": s_r, "kk": _fc_kk_slope(micro, coefs, s_r),
+        "sigma_t": {"sigma_cn": 1.0, "bond_range": GAMMA_SLOPES["sigma_t"],
+                    **({"strength_ratio": measured["sigma_t"]} if measured else {})},
+        "fc": {"sigma_cn": 1.0, "strength_ratio": s_r, "kk": _fc_kk_slope(micro, coefs, w_shear),
                "bond_range": GAMMA_SLOPES["fc"]},
         "E": {"E_c": 1.0, "kk": _e_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["E"]},
         "nu": {"kk": _nu_kk_slope(micro, coefs), "bond_range": GAMMA_SLOPES["nu"]},

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
+from . import reach
 from .levers import FC_SIGMA_T_AT_GAMMA0, levers, seed_jacobian, targets, to_micro
 from .solver import Point, Proposal, Solver, Stop
 
@@ -215,19 +216,25 @@ def _describe(what: str, micro: dict, prop: Proposal) -> str:
 
 
 def make_solver(lab: dict, names: tuple[str, ...], start: dict, coefs: dict, tolerance: float, *,
-                bond_range, kk_free: bool = True, tables=None, gamma_hi: float | None = None) -> Solver:
+                bond_range, kk_free: bool = True, tables=None, gamma_hi: float | None = None,
+                profile: str | None = None) -> Solver:
     """The solver for one calibration: targets in priority order, levers, the SLT-seeded Jacobian.
 
     ``bond_range``: 0 or a value (held fixed), or "auto" (a lever, frozen at 0 until sigma_t or fc is
-    out of reach without it).
+    out of reach without it).  ``profile``: the model's measured fc and sigma_t against the strength ratio
+    at that profile (reach.ratio_relation) seed the ratio's entries and set the ratio from the lab's
+    fc/sigma_t (Solver._ratio_move), at gamma 0; None: table 7's slopes alone.
     """
     tgts = targets(lab, names)
     auto = bond_range == "auto"
     active = levers(start, triaxial=any(t.kind in ("triaxial", "c", "phi") for t in tgts), kk_free=kk_free,
                     bond_range=auto, **({} if gamma_hi is None else {"gamma_hi": gamma_hi}))
-    J0 = seed_jacobian(start, tgts, active, coefs, tables)
     started = auto and start.get("bond_range", 0.0) > 0  # the candidates start at auto_bond_range(lab)
-    s = Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto and not started else set())
+    at_gamma0 = not started and (auto or not bond_range) and not start.get("bond_range", 0.0)
+    relation = reach.ratio_relation(profile) if profile and at_gamma0 else None
+    J0 = seed_jacobian(start, tgts, active, coefs, tables, relation)
+    s = Solver(tgts, active, J0, tolerance, frozen={"bond_range"} if auto and not started else set(),
+               relation=relation)
     if started:
         s.events.append(f"bond range started at {start['bond_range']:g}: the lab's fc/sigma_t "
                         f"{lab['fc'] / lab['sigma_t']:.3g} is beyond the {FC_SIGMA_T_AT_GAMMA0:g} the model "

@@ -15,10 +15,14 @@ target.  The residual of a target is ln(sim/lab).  Each iteration:
      ``bond_range: auto`` a frozen bond range is freed only when sigma_t or fc is given up with it held at
      0 (``loop.make_solver`` starts it free when the lab's fc/sigma_t is beyond gamma 0's reach);
   3. step: the same problem inside the trust region (each lever's ``step`` x ``radius``), plus a small
-     Tikhonov term so levers without effect stay put.  Priority order: while a kept target misses at the
-     base, given-up targets have no weight; once all kept targets are met, the given-up ones pull with
-     ``W_GIVEN_UP`` while the kept ones are aimed within ``SECONDARY_AIM`` of the tolerance (the secondary
-     optimisation, which must not lose the kept targets to the seed scatter).
+     Tikhonov term so levers without effect stay put.  At gamma 0 with a measured relation of fc/sigma_t
+     against the strength ratio (``loop.make_solver``), the SLT's order first: while the sets' fc/sigma_t
+     misses the lab's, the step holds the ratio where the relation puts the lab's (``_ratio_move``) and
+     solves the other levers around it; the peaks and mu move the ratio in the other steps.
+     Priority order: while a kept target misses at the base, given-up targets have no weight; once all
+     kept targets are met, the given-up ones pull with ``W_GIVEN_UP`` while the kept ones are aimed within
+     ``SECONDARY_AIM`` of the tolerance (the secondary optimisation, which must not lose the kept targets
+     to the seed scatter).
 
 Before each step the Jacobian is refitted from every run so far (``update_jacobian``: a multi-secant,
 least-change generalisation of Broyden's update, with the SLT seed as the prior, fitting only the levers
@@ -61,6 +65,7 @@ STEP_AIM = 0.7       # a step while a kept target misses: every kept one aimed w
 GIVE_UP_AT = 2.0
 PROBE_HOLD = 10.0    # a probe holds the targets before it this much harder than it pulls its own
 STEP_FACTORS = (2.0, 0.5, 3.0, 0.25)  # propose_many's other trust radii, in the order they are added
+RATIO_STEPS = 2      # steps that set the strength ratio from fc/sigma_t (one to set it, one to correct it)
 
 
 @dataclass
@@ -105,7 +110,7 @@ class Stop:
 
 class Solver:
     def __init__(self, tgts: list[Target], active: list[Lever], J0: np.ndarray, tolerance: float,
-                 frozen: set[str] | None = None):
+                 frozen: set[str] | None = None, relation=None):
         self.targets, self.levers = tgts, active
         self.J0 = np.array(J0, dtype=float)  # the SLT-seeded prior
         self.J = self.J0.copy()
@@ -122,6 +127,12 @@ class Solver:
         self.probes: dict = {}
         self._probing: str | None = None
         self.events: list[str] = []
+        # fc/sigma_t against the strength ratio as measured at gamma 0 (reach.RatioRelation), or None: the
+        # ratio is set from the lab's fc/sigma_t through it before the peaks and mu move it (_ratio_move)
+        self.relation = relation
+        self.ratio_steps = 0              # sets run from such a step
+        self._ratio_pending: dict = {}    # base name -> why, for the step proposed from it
+        self._pinned: dict = {}           # lever index -> its move, held while a step is solved
 
     # -- bookkeeping -----------------------------------------------------------------------------
     def point(self, name: str) -> Point | None:
@@ -130,6 +141,10 @@ class Solver:
     def add(self, p: Point) -> None:
         base = self.point(p.base) if p.base else None
         self.points.append(p)
+        why = self._ratio_pending.pop(p.base, None) if p.base else None
+        if why is not None:
+            self.ratio_steps += 1
+            self.events.append(why)
         if self._probing is not None:
             self.probes[self._probing], self._probing = p.name, None
         if p.failed:
@@ -257,6 +272,8 @@ class Solver:
         """The move of lever j allowed from x0: the trust region, or the reach (``REACH`` lever steps beyond
         the values simulated so far), always within the lever's bounds."""
         lv = self.levers[j]
+        if j in self._pinned:
+            return self._pinned[j], self._pinned[j] + 1e-12
         a, b = lv.to_x(lv.lo) - x0[j], lv.to_x(lv.hi) - x0[j]
         if trust:
             s = lv.step * self.radius * scale
@@ -408,11 +425,24 @@ class Solver:
             w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
         secondary = kept_met and bool(self.given_up)
         r = self.residuals(base)
-        dx, _, miss = self._compromise(base.x, r, w, True, SECONDARY_SCALE if secondary else 1.0,
-                                       SECONDARY_AIM if secondary else STEP_AIM)
-        if secondary and miss:  # the pull of a given-up target would lose a kept one: kept targets only
-            w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
-            dx, _, _ = self._compromise(base.x, r, w, True, SECONDARY_SCALE, STEP_AIM)
+        self._ratio_pending.pop(base.name, None)
+        pin = self._ratio_move(base)
+        J = self.J
+        if pin is not None:  # the SLT's order: the ratio from fc and sigma_t, the other levers around it
+            j, d, chord, why = pin
+            self._pinned, self.J = {j: d}, J.copy()
+            for i, t in enumerate(self.targets):
+                if t.kind in chord:
+                    self.J[i, j] = chord[t.kind]
+            self._ratio_pending[base.name] = why
+        try:
+            dx, _, miss = self._compromise(base.x, r, w, True, SECONDARY_SCALE if secondary else 1.0,
+                                           SECONDARY_AIM if secondary else STEP_AIM)
+            if secondary and miss:  # the pull of a given-up target would lose a kept one: kept targets only
+                w[[i for i, t in enumerate(self.targets) if t.name in self.given_up]] = 0.0
+                dx, _, _ = self._compromise(base.x, r, w, True, SECONDARY_SCALE, STEP_AIM)
+        finally:
+            self._pinned, self.J = {}, J
         if np.abs(dx).max() < min(MIN_STEP, self.tol_r / 4):
             kept = [t.name for t in self.targets if t.name not in self.given_up]
             return Stop(f"no lever move is predicted to improve the targets further (base {base.name}; "
@@ -424,6 +454,54 @@ class Solver:
         pred = self.residuals(base) + self.J @ dx
         return Proposal(x, base, an, {t.name: float(pred[i]) for i, t in enumerate(self.targets)
                                       if not math.isnan(pred[i])})
+
+    def _ratio_move(self, base: Point):
+        """(lever index, move, the relation's chord of fc and sigma_t, why) when the model's fc/sigma_t at the
+        base's strength ratio (``_ratio_miss``) misses the lab's by more than the tolerance and the measured
+        relation (``self.relation``) puts the lab's at another ratio; else None.  At most RATIO_STEPS per
+        calibration, at gamma 0 only, and not for a sigma_t or fc given up for good (on a run)."""
+        names = [lv.name for lv in self.levers]
+        kinds = [t.kind for t in self.targets]
+        if (self.relation is None or self.ratio_steps >= RATIO_STEPS or "strength_ratio" not in names
+                or "strength_ratio" in self.frozen or not {"fc", "sigma_t"} <= set(kinds)
+                or ("bond_range" in names and "bond_range" not in self.frozen)
+                or base.micro.get("bond_range", 0.0) > 0 or {"fc", "sigma_t"} & set(self.sticky)):
+            return None
+        j = names.index("strength_ratio")
+        lv = self.levers[j]
+        ratio = lv.from_x(base.x[j])
+        miss = self._ratio_miss(ratio, kinds.index("fc"), kinds.index("sigma_t"), j)
+        if miss is None or abs(miss) <= self.tol_r:
+            return None
+        new = self.relation.ratio_for(ratio, -miss, lv.lo)
+        if new is None:
+            return None
+        new = min(max(new, lv.lo), lv.hi)
+        d = lv.to_x(new) - base.x[j]
+        if abs(d) < MIN_STEP:
+            return None
+        why = (f"strength ratio {ratio:.3g} -> {new:.3g}: the lab's fc/sigma_t is {math.expm1(-miss):+.0%} from "
+               f"the model's at {ratio:.3g} (its sets so far, through the relation measured at "
+               f"{self.relation.profile}); set before the peaks and mu move the ratio")
+        return j, d, self.relation.chord(ratio, new), why
+
+    def _ratio_miss(self, ratio: float, i_fc: int, i_st: int, j: int) -> float | None:
+        """ln of the model's fc/sigma_t at ``ratio`` over the lab's: every set run so far, each brought to
+        ``ratio`` through the relation (one set's fc/sigma_t scatters by the seed as much as the relation
+        rises), weighted by its seeds; None before two sets have both."""
+        off = self.seed_offsets()
+        got = []
+        for p in self.points:
+            if p.failed:
+                continue
+            a, b = self.res(p, self.targets[i_fc], off), self.res(p, self.targets[i_st], off)
+            if a is None or b is None:
+                continue
+            q = self.levers[j].from_x(p.x[j])
+            got.append((a - b - math.log(self.relation.factor(q)), max(1, len(p.seeds))))
+        if len(got) < 2:
+            return None
+        return sum(m * w for m, w in got) / sum(w for _, w in got) + math.log(self.relation.factor(ratio))
 
     def ratio_reach(self, num: str, den: str, p: Point) -> tuple[float, float] | None:
         """The range of num/den (e.g. fc/sigma_t) the linearised model reaches from ``p`` within the free

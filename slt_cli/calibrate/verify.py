@@ -323,7 +323,7 @@ class Verification:
         tables = self._tables or load_tables(self.start.tables)
         self.solver = make_solver(self.lab, self.names, cands[0][1], coefficients(self.start, tables),
                                   s.tolerance, bond_range=s.bond_range, kk_free=s.kk_free, tables=tables,
-                                  gamma_hi=L.gamma_max(s.profile))
+                                  gamma_hi=L.gamma_max(s.profile), profile=s.profile)
         if cheap:
             return self._run_approach(cheap, tables)
         self.progress(f"simulating {len(cands)} candidate sets ({', '.join(lab for lab, _, _ in self.tests(False))}, "
@@ -347,7 +347,7 @@ class Verification:
                                     if k in self.lab}}
         self.cheap_solver = make_solver(lab_cheap, self.names, cands[0][1], coefficients(self.start, tables),
                                         s.tolerance, bond_range=s.bond_range, kk_free=s.kk_free, tables=tables,
-                                        gamma_hi=L.gamma_max(cheap))
+                                        gamma_hi=L.gamma_max(cheap), profile=cheap)
         self.progress(f"approaching at profile {cheap} ({len(cands)} candidate sets, budget {s.approach_runs} runs "
                       f"there), then checking at {s.profile} (budget {s.max_runs} runs)")
 
