@@ -70,10 +70,7 @@ def plan(inp, start, settings) -> dict:
              + costs.estimate_seconds(per_set * (len(seeds) - 1), s.workers))
     done = sum(r["done"] for r in rp.distinct(rows))
     return {
-        "name": inp.name, "profile": s.profile, "seeds": list(seeds), "budget": s.max_runs,
-        "max_iter": s.max_iter, "workers": s.workers, "out": str(s.out),
-        "candidates": [{"set": r["plan"].split("/")[0], "test": r["plan"].split("/")[1], "kind": r["kind"],
-                        "key": r["key"], "done": r["done"], "params": r["params"]} for r in rows],
+        **_head(inp, s, seeds, rows),
         "later": {"complete_runs": n_extra, "iteration_runs": n_full, "max_iterations": iterations,
                   "replicate_runs": replicate, "tests": [label for label, _, _ in full]},
         "runs": {"candidates": len(rp.distinct(rows)), "candidates_done": done, "at_least": least,
@@ -83,6 +80,14 @@ def plan(inp, start, settings) -> dict:
                        "at_most": cand["estimated_seconds"] + after + iterations * batch},
         "cost_basis": basis,
     }
+
+
+def _head(inp, s, seeds, rows) -> dict:
+    """What both dry runs say first: the calibration's settings and its candidates' runs."""
+    return {"name": inp.name, "profile": s.profile, "seeds": list(seeds), "budget": s.max_runs,
+            "max_iter": s.max_iter, "workers": s.workers, "out": str(s.out),
+            "candidates": [{"set": r["plan"].split("/")[0], "test": r["plan"].split("/")[1], "kind": r["kind"],
+                            "key": r["key"], "done": r["done"], "params": r["params"]} for r in rows]}
 
 
 def plan_approach(inp, start, s, v, cheap: str) -> dict:
@@ -127,10 +132,7 @@ def plan_approach(inp, start, s, v, cheap: str) -> dict:
     cheap_sets_most = max(0, cheap_most - n0) / max(1, n_full)
     done = sum(r["done"] for r in rp.distinct(rows))
     return {
-        "name": inp.name, "profile": s.profile, "seeds": list(seeds), "budget": s.max_runs,
-        "max_iter": s.max_iter, "workers": s.workers, "out": str(s.out),
-        "candidates": [{"set": r["plan"].split("/")[0], "test": r["plan"].split("/")[1], "kind": r["kind"],
-                        "key": r["key"], "done": r["done"], "params": r["params"]} for r in rows],
+        **_head(inp, s, seeds, rows),
         "approach": {"profile": cheap, "budget": s.approach_runs, "runs_at_most": cheap_most,
                      "checks_at_most": checks, "bias": bias.as_dict()["factors"]},
         "later": {"complete_runs": 0, "iteration_runs": n_full, "max_iterations": checks,
