@@ -43,8 +43,8 @@ def label(micro: dict) -> str:
             f"{micro['mu']:g}")
 
 
-def one(text: str, name: str, profile: str, out: Path, workers: int) -> list:
-    """Calibrate one truth back; its row of the data file."""
+def one(text: str, name: str, profile: str, out: Path, workers: int, own: bool = True) -> list:
+    """Calibrate one truth back; its row of the data file (without the truth's own check unless ``own``)."""
     micro = parse_micro(text)
     lab = simulated_lab(micro, list(LAB_SEEDS), profile, out, list(CONFINING), workers=workers)
     f = rock_yaml(name, micro, lab, out / "rock.yaml", profile=profile, bond_range=0.0)
@@ -68,11 +68,13 @@ def one(text: str, name: str, profile: str, out: Path, workers: int) -> list:
         ok &= abs(err) <= (tol_t if name == "sigma_t" else tol)
         if t.get("given_up") or t.get("traded"):
             off.append(f"{name}: {t.get('why', '')[:160]}")
-    own = simulated_lab(micro, doc["final"]["seeds"], profile, out, list(CONFINING), workers=workers)
-    worst = sorted(errors_against(own, lab).items(), key=lambda kv: -abs(kv[1]))[:2]
+    worst = []
+    if own:
+        mine = simulated_lab(micro, doc["final"]["seeds"], profile, out, list(CONFINING), workers=workers)
+        worst = sorted(errors_against(mine, lab).items(), key=lambda kv: -abs(kv[1]))[:2]
     return ([label(micro)] + cells
             + [f"**{'yes' if ok else 'no'}** ({doc['counts']['runs']} runs, {wall:.0f} s)", "; ".join(off) or "—",
-               ", ".join(f"{k} {v * 100:+.1f}%" for k, v in worst)])
+               ", ".join(f"{k} {v * 100:+.1f}%" for k, v in worst) or "not run"])
 
 
 def main(argv=None) -> int:
@@ -82,6 +84,8 @@ def main(argv=None) -> int:
     ap.add_argument("--data", type=Path, required=True, help="the validation data file to add a part to")
     ap.add_argument("--only", default="", help="1-based truths to run, comma-separated (default: all)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--no-own", dest="own", action="store_false",
+                    help="skip the true set's own runs on the calibration's seeds (the last column; 8 runs a truth)")
     a = ap.parse_args(argv)
     pick = [int(i) for i in a.only.split(",") if i] or range(1, len(TRUTHS) + 1)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
@@ -98,7 +102,7 @@ def main(argv=None) -> int:
     part = {"measured_on": commit, "date": datetime.date.today().isoformat(), "rows": []}
     doc["parts"].append(part)
     for i in pick:
-        row = one(TRUTHS[i - 1], f"roundtrip truth {i}", a.profile, a.out / f"truth{i}", a.workers)
+        row = one(TRUTHS[i - 1], f"roundtrip truth {i}", a.profile, a.out / f"truth{i}", a.workers, a.own)
         print(" | ".join(row), flush=True)
         part["rows"].append(row)
         met = sum(r[7].startswith("**yes") for r in part["rows"])
