@@ -315,9 +315,9 @@ def test_nonsense_starts_no_run(more, name):
 
 
 def test_a_run_of_hours_is_announced_with_its_cost(more):
-    """rmin 20 µm in the smoke UCS: 36 000 disks, ~100x the usual N·L/Rmin; it used to start silently
+    """rmin 10 µm in the smoke UCS: 144 000 disks, ~8000x the usual N·L/Rmin; it used to start silently
     (the estimate was the usual specimen's 15 s)."""
-    result = CliRunner().invoke(cli, ["run", "ucs", "--rmin", "0.02", "--profile", "smoke", "--out", "o"])
+    result = CliRunner().invoke(cli, ["run", "ucs", "--rmin", "0.01", "--profile", "smoke", "--out", "o"])
     assert result.exit_code == 0, result.output
     warnings = [ln for ln in result.stderr.splitlines() if ln.startswith("slt: warning: ")]
     assert len(warnings) == 1 and "estimated at" in warnings[0] and "scaled by N·L/Rmin" in warnings[0], warnings

@@ -33,7 +33,10 @@ def test_dry_run_lists_the_candidates_runs_and_bounds_the_rest(fake_yade, tmp_pa
     assert later["iteration_runs"] == 4 and later["complete_runs"] == 2 and later["replicate_runs"] == 4
     # the loop's rule: an iteration starts only if it and the replicates fit in the budget of 30
     assert later["max_iterations"] == (30 - 6 - 4) // 4 == 5
-    assert d["runs"] == {"candidates": 6, "candidates_done": 0, "at_least": 12, "at_most": 30}
+    assert d["runs"] == {"candidates": 6, "candidates_done": 0, "at_least": 12, "likely": 12 + round(0.85 * 18),
+                         "at_most": 30}
+    est = d["estimate_s"]
+    assert est["candidates"] < est["at_least"] < est["likely"] < est["at_most"]
     # nothing measured in a fresh folder: every cost is the profile's guess, said so
     assert {v["from"] for v in d["cost_basis"].values()} == {costs.GUESSED}
     guess = {k: costs.default_cost(k, "smoke") for k in ("brazilian", "ucs", "biaxial", "packing")}

@@ -67,7 +67,11 @@ def test_a_long_bond_range_costs_what_the_map_measured(measured):
     model = costs.CostModel({})
     plain, _ = model.run_cost(scenes.test_spec("ucs", profile="smoke"))
     far, how = model.run_cost(scenes.test_spec("ucs", {"bond_range": 1.0}, profile="smoke"))
-    assert far == pytest.approx(6.0 * plain, rel=0.05) and "bond range 1" in how
+    # the map's wall-time curve carries the CPU factor measured at gamma 1, and its shape in between
+    assert far == pytest.approx(costs.GAMMA1_CPU_FACTOR["smoke"] * plain, rel=0.05) and "bond range 1" in how
+    half, _ = model.run_cost(scenes.test_spec("ucs", {"bond_range": 0.5}, profile="smoke"))
+    k = math.log(costs.GAMMA1_CPU_FACTOR["smoke"]) / math.log(6.0)
+    assert half == pytest.approx(reach.cost_factor(0.5, "smoke") ** k * plain, rel=0.05) and plain < half < far
 
 
 def test_the_analytic_mode_prints_the_start_the_simulation_runs(measured):

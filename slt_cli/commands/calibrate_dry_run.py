@@ -18,6 +18,9 @@ from ..engine.scenes import SCENES
 from ..units import fmt_duration
 from . import run_plan as rp
 
+# the share of the runs between the bounds that calibrations on record used (docs/decisions.md, cost model)
+LIKELY_SHARE = 0.85
+
 
 def plan(inp, start, settings) -> dict:
     """The dry run's object (SI seconds): candidates' runs, the bounds of what follows, the estimates."""
@@ -64,20 +67,27 @@ def plan(inp, start, settings) -> dict:
     least = n0 + n_extra + replicate  # the candidates already meet every target
     # an iteration starts only when it and the final set's other seeds fit in what is left (loop.py)
     iterations = min(s.max_iter, max(0, s.max_runs - n0 - replicate) // n_full) if n_full else 0
-    most = min(s.max_runs, least + iterations * n_full)
+    # a set that meets the kept targets mid-search is replicated on the other seeds too (loop.py)
+    most = min(s.max_runs, least + iterations * n_full * len(seeds))
+    likely = least + round(LIKELY_SHARE * (most - least))
     batch = costs.estimate_seconds(per_set, s.workers)
     after = (costs.estimate_seconds(pack_costs, s.workers) + costs.estimate_seconds(extra, s.workers)
              + costs.estimate_seconds(per_set * (len(seeds) - 1), s.workers))
+    start = cand["estimated_seconds"] + after
+
+    def seconds(runs):
+        return start + (runs - least) / n_full * batch if n_full else start
+
     done = sum(r["done"] for r in rp.distinct(rows))
     return {
         **_head(inp, s, seeds, rows),
         "later": {"complete_runs": n_extra, "iteration_runs": n_full, "max_iterations": iterations,
                   "replicate_runs": replicate, "tests": [label for label, _, _ in full]},
         "runs": {"candidates": len(rp.distinct(rows)), "candidates_done": done, "at_least": least,
-                 "at_most": most},
+                 "likely": likely, "at_most": most},
         "packings_to_generate": cand["packings_to_generate"] + len(packs),
-        "estimate_s": {"candidates": cand["estimated_seconds"], "at_least": cand["estimated_seconds"] + after,
-                       "at_most": cand["estimated_seconds"] + after + iterations * batch},
+        "estimate_s": {"candidates": cand["estimated_seconds"], "at_least": start, "likely": seconds(likely),
+                       "at_most": seconds(most)},
         "cost_basis": basis,
     }
 
@@ -176,7 +186,8 @@ def render(d: dict) -> str:
     for c in d["candidates"]:
         out.append(f"  {c['set']:10s} {c['test']:18s} {c['key']}  {'done' if c['done'] else 'to run'}")
     basis = ", ".join(f"{k} {v['seconds']:.3g} s ({v['from']})" for k, v in sorted(d["cost_basis"].items()))
-    times = (f"estimated time: candidates {fmt_duration(est['candidates'])}; the calibration "
+    about = f"about {fmt_duration(est['likely'])} ({runs['likely']} runs); " if "likely" in est else ""
+    times = (f"estimated time: {about}candidates {fmt_duration(est['candidates'])}; the calibration "
              f"{fmt_duration(est['at_least'])} to {fmt_duration(est['at_most'])} [per run: {basis}]")
     if "approach" in d:
         return "\n".join(out + _render_approach(d) + [times])

@@ -46,9 +46,13 @@ PER_UNIT = "per unit"  # measured_costs' second key of a test kind's seconds per
 # CPU seconds of table 3's run of each kind as `make bench` measures it (REFERENCE_LOADING; how and
 # when: docs/decisions.md): REFERENCE_COST[kind][profile]; CPU time, which sharing cores barely inflates
 REFERENCE_COST: dict[str, dict[str, float]] = {
-    "tension": {"fast": 46.1}, "brazilian": {"fast": 30.0}, "ucs": {"fast": 42.2}, "shear": {"fast": 50.2},
-    "biaxial": {"fast": 83.6},
+    "tension": {"smoke": 3.9, "fast": 46.1}, "brazilian": {"smoke": 3.7, "fast": 30.0},
+    "ucs": {"smoke": 4.7, "fast": 42.2}, "shear": {"smoke": 7.3, "fast": 50.2},
+    "biaxial": {"smoke": 19.3, "fast": 83.6},
 }
+# CPU time of a run at bond range 1 over the same run's at 0, per profile, measured on calibrations' runs:
+# the map's cost_factor is a loaded wall-time ratio, so its curve is rescaled to this value at gamma 1
+GAMMA1_CPU_FACTOR = {"smoke": 3.2, "fast": 7.4}
 # the same runs at another loading rate: RATE_COST[kind][profile][rate_factor]; else the rate-1 cost / rate
 RATE_COST: dict[str, dict[str, dict[float, float]]] = {
     "tension": {"fast": {0.5: 85.3, 2.0: 22.3}}, "brazilian": {"fast": {0.5: 52.5, 2.0: 16.7}}, "ucs": {"fast": {0.5: 67.7}},
@@ -139,12 +143,20 @@ def run_seconds(st: dict) -> float:
 
 
 def gamma_factor(spec: dict) -> float:
-    """A spec's run time over the same run's at bond range 0 (the measured map's; 1 at gamma 0)."""
+    """A spec's CPU time over the same run's at bond range 0 (1 at gamma 0): the map's curve in gamma,
+    raised to the power that gives GAMMA1_CPU_FACTOR at gamma 1."""
     try:
         gamma = float(spec.get("micro", {}).get("bond_range", 0.0))
     except (TypeError, ValueError, AttributeError):
         return 1.0
-    return reach.cost_factor(gamma, spec.get("profile") or "fast") if gamma > 0 else 1.0
+    profile = spec.get("profile") or "fast"
+    if gamma <= 0:
+        return 1.0
+    wall, wall1 = reach.cost_factor(gamma, profile), reach.cost_factor(1.0, profile)
+    cpu1 = GAMMA1_CPU_FACTOR.get(profile)
+    if not cpu1 or wall <= 0 or wall1 <= 1.0:
+        return wall
+    return wall ** (math.log(cpu1) / math.log(wall1))
 
 
 def measured_costs(out_dir, kinds=None) -> dict[tuple[str, str | None], list[float]]:
