@@ -408,6 +408,11 @@ def test_a_miss_within_the_seeds_spread_says_so():
     assert out["fc"]["why"].startswith("missed by +12%, less beyond the tolerance than its seeds' spread (±10.7%")
     assert out["fc"]["why"].endswith("; run budget (30) reached")
     assert out["sigma_t"]["why"] == "missed by +30%: run budget (30) reached"
+    # a target the solver gave up during the search but the final set meets is met, not given up (a round
+    # trip's report said both)
+    v.solver.given_up = {"E": "predicted +15% at best", "sigma_t": "predicted +30% at best"}
+    out = targets_table(v, res, None)
+    assert out["E"]["met"] and not out["E"]["given_up"] and out["sigma_t"]["given_up"]
 
 
 def test_when_no_set_meets_every_target_the_final_set_follows_the_priority():

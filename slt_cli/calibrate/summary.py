@@ -69,7 +69,7 @@ def targets_table(v, res, diag) -> dict:
         spread = None if fin is None else fin.spread.get(t.name)
         rel = spread / abs(sim) if spread and sim else None
         out[t.name] = {"kind": t.kind, "lab": t.lab, "simulated": sim, "error": err, "met": met,
-                       "spread": spread, "given_up": t.name in v.solver.given_up,
+                       "spread": spread, "given_up": t.name in v.solver.given_up and not met,
                        "traded": t.name in v.solver.traded and not met,
                        "why": _why(t, err, met, v, res, diag, rel)}
     return out
