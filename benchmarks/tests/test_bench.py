@@ -256,3 +256,25 @@ def test_the_strength_ratio_relation_is_what_the_committed_runs_give(tmp_path, c
     assert out.read_text() == shipped.read_text()
     printed = capsys.readouterr().out
     assert "| 0.5-0.75 |" in printed and "## 4. The relation" in printed
+
+
+def test_accuracy_across_profiles_reads_smoke_and_fast_against_the_paper_mean(tmp_path):
+    from benchmarks import accuracy_profiles as ap
+
+    rows = [{"test": "ucs", "profile": p, "seed": s, "status": "ok", "value_MPa": v, "cpu_s": c, "n_disks": 1}
+            for p, s, v, c in (("paper", 1, 35.0, 660.0), ("paper", 2, 33.0, 680.0), ("fast", 1, 37.0, 42.0),
+                               ("fast", 2, 36.0, 44.0), ("fast", 3, 38.0, 40.0), ("smoke", 1, 40.0, 4.0))]
+    rows.append({"test": "brazilian", "profile": "fast", "seed": 1, "status": "ok", "value_MPa": 6.9,
+                 "cpu_s": 30.0, "n_disks": 1})
+    path = tmp_path / "a.csv"
+    ap.write_csv(rows, path)
+    tab = ap.summary(ap.read_csv(path))
+    assert tab["ucs"]["paper"]["mean"] == 34.0
+    assert tab["ucs"]["fast"]["error"] == pytest.approx(37.0 / 34.0 - 1.0)
+    assert tab["ucs"]["smoke"]["errors"] == [pytest.approx(40.0 / 34.0 - 1.0)]
+    assert tab["brazilian"]["fast"]["error"] is None  # no paper run: nothing to read it against
+    lines = "\n".join(ap.markdown(tab))
+    assert "| fc | 34.00 ± 1.41 (2) | 670.0 | +8.8% ± 2.9% (3) | 42.0 | +17.6% (1) | 4.0 |" in lines
+    assert "| σt (Brazilian) | not measured | n/a | n/a (1) | 30.0 |" in lines
+    assert ap.jobs(("ucs",))[-2:] == [("ucs", "paper", 1), ("ucs", "paper", 2)]
+    assert "wrote" in ap.figure(tab, tmp_path / "f.png") and (tmp_path / "f.png").stat().st_size > 10_000
