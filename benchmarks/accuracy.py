@@ -287,11 +287,8 @@ def main(argv=None) -> int:
 
     print(accuracy_figure.figure(table(data), args.figure, LABEL, DEFAULT_DT))
     lines = markdown(data)
-    print("\n".join(lines))
-    if args.markdown:
-        from benchmarks.sections import splice
-        splice(args.markdown, "accuracy", lines)
-    return 0
+    from benchmarks.sections import publish
+    return publish(lines, args.markdown, "accuracy")
 
 
 if __name__ == "__main__":

@@ -177,11 +177,8 @@ def main(argv=None) -> int:
     tab = summary(read_csv(a.csv))
     print(figure(tab, a.figure))
     lines = markdown(tab)
-    print("\n".join(lines))
-    if a.markdown:
-        from benchmarks.sections import splice
-        splice(a.markdown, "accuracy_profiles", lines)
-    return 0
+    from benchmarks.sections import publish
+    return publish(lines, a.markdown, "accuracy_profiles")
 
 
 if __name__ == "__main__":

@@ -156,11 +156,8 @@ def main(argv=None) -> int:
         import json
         data = json.loads(bench.read_text())
         lines += levers(data, args.workers) + references(data)
-    print("\n".join(lines))
-    if args.markdown:
-        from benchmarks.sections import splice
-        splice(args.markdown, "plan_costs", lines)
-    return 0
+    from benchmarks.sections import publish
+    return publish(lines, args.markdown, "plan_costs")
 
 
 if __name__ == "__main__":

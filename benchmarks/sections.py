@@ -36,6 +36,14 @@ def splice(doc: Path, name: str, lines: list[str]) -> None:
     doc.write_text(_with(doc.read_text() if doc.exists() else "", name, block(name, lines)))
 
 
+def publish(lines: list[str], doc: Path | None, name: str) -> int:
+    """A section script's last step: print the section, and splice it into doc when one is given."""
+    print("\n".join(lines))
+    if doc:
+        splice(doc, name, lines)
+    return 0
+
+
 def kept_sections(doc: Path, new_text: str) -> str:
     """new_text with every marked section of the document at doc, as it was there."""
     old = Path(doc).read_text() if Path(doc).exists() else ""
