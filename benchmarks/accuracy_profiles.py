@@ -35,18 +35,20 @@ MARKS = {"smoke": "o", "fast": "s", "paper": "^"}
 COLOURS = {"smoke": "C1", "fast": "C0", "paper": "k"}
 
 
-def jobs(tests=TESTS) -> list[tuple[str, str, int]]:
+def jobs(tests=TESTS, profiles=PROFILES) -> list[tuple[str, str, int]]:
     """(test, profile, seed), cheapest first: a stopped campaign has the most complete comparison."""
-    first = [(t, p, s) for p in ("smoke", "fast") for s in SEEDS[p] for t in tests]
-    return first + [(t, "paper", s) for s in SEEDS["paper"] for t in tests]
+    first = [(t, p, s) for p in ("smoke", "fast") if p in profiles for s in SEEDS[p] for t in tests]
+    return first + [(t, "paper", s) for s in SEEDS["paper"] if "paper" in profiles for t in tests]
 
 
-def measure(bench_dir: Path, timeout: float | None, out: Path, tests=TESTS, log=print) -> list[dict]:
-    """Run what is missing; the rows of every job measured so far, written to the CSV ``out`` after each."""
+def measure(bench_dir: Path, timeout: float | None, out: Path, tests=TESTS, profiles=PROFILES,
+            log=print) -> list[dict]:
+    """Run what is missing; the rows of every job measured so far, written to the CSV ``out`` after each
+    (the rows of ``out`` for profiles not asked for are kept)."""
     from benchmarks.run import Bench
 
-    rows = []
-    for test, profile, seed in jobs(tests):
+    rows = [r for r in read_csv(out) if r["profile"] not in profiles] if out.exists() else []
+    for test, profile, seed in jobs(tests, profiles):
         bench = Bench(bench_dir, timeout, log)  # re-read: another process may have measured meanwhile
         try:
             _, rec = bench.measure_with_packing(job_spec(test, profile, seed, 1.0, DEFAULT_DT))
@@ -166,6 +168,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", type=Path, default=ROOT / "slt-out" / "bench")
     ap.add_argument("--tests", default=",".join(TESTS))
+    ap.add_argument("--profiles", default=",".join(PROFILES), help="measure these (the CSV keeps the others)")
     ap.add_argument("--timeout", type=float, default=7200.0)
     ap.add_argument("--csv", type=Path, default=ROOT / "docs" / "data" / "accuracy-profiles.csv")
     ap.add_argument("--report-only", action="store_true", help="the figure and the section from --csv")
@@ -173,7 +176,8 @@ def main(argv=None) -> int:
     ap.add_argument("--markdown", type=Path, default=None, help="put the section into this file")
     a = ap.parse_args(argv)
     if not a.report_only:
-        measure(a.dir, a.timeout, a.csv, [t for t in a.tests.split(",") if t])
+        measure(a.dir, a.timeout, a.csv, [t for t in a.tests.split(",") if t],
+                [p for p in a.profiles.split(",") if p])
     tab = summary(read_csv(a.csv))
     print(figure(tab, a.figure))
     lines = markdown(tab)
