@@ -52,6 +52,9 @@ def test_the_approach_iterates_at_smoke_and_finishes_at_fast(fake, tmp_path, bia
     for name, t in doc["targets"].items():
         assert t["met"], (name, t)
     assert set(by) == {"smoke", "fast"} and by["fast"]["runs"] <= fast_at_most
+    from slt_cli.calibrate.summary import runs_text  # each profile against its own budget
+    assert runs_text(doc) == (f"{doc['counts']['runs']}: " + ", ".join(
+        f"{by[p]['runs']} at {p} (budget {40 if p == 'smoke' else 30})" for p in by))
     assert by["smoke"]["runs"] + by["fast"]["runs"] == doc["counts"]["runs"]
     assert {r["profile"] for r in doc["runs"]} == {"smoke", "fast"}
     assert all(r["profile"] == "fast" for t in doc["trials"] for r in t["runs"].values())
@@ -96,3 +99,25 @@ def test_the_dry_run_of_an_approach_lists_the_cheap_candidates_and_bounds_both_p
         assert runs["at_least_by_profile"][p] <= by[p]["runs"] <= runs["at_most_by_profile"][p], p
     text = run(f, "--out", out, "--approach", "smoke", "--dry-run").stdout
     assert "the loop at smoke aiming at lab / the measured bias" in text and "6 runs, 6 done" in text
+
+
+def test_the_first_approach_leaves_the_cheap_runs_of_a_correction_round(monkeypatch):
+    # the sandstone with a bond range spent its whole smoke budget before the first check at fast, so the
+    # correction the check called for had no runs left
+    from types import SimpleNamespace as NS
+
+    from slt_cli.calibrate.loop import LoopResult
+    budgets = []
+
+    def loop(*args, budget, **kw):
+        budgets.append(budget)
+        return LoopResult(None, False, "stub", 0, 0)
+    monkeypatch.setattr(A, "run_loop", loop)
+    cost = lambda full, n: n * (4 if full else 2)  # noqa: E731 - one set's runs: 4 on a seed
+    solver = NS(targets=[], given_up={}, final=lambda **kw: None)
+    A.run_approach(solver, solver, A.Bias(), [], cheap_many=None, fine_many=None, seeds=(1, 2), max_iter=8,
+                   budget=30, cheap_budget=40, cost_cheap=cost, cost_fine=cost)
+    assert budgets == [40 - (2 * 4 + 4)]
+    A.run_approach(solver, solver, A.Bias(), [], cheap_many=None, fine_many=None, seeds=(1, 2), max_iter=8,
+                   budget=30, cheap_budget=16, cost_cheap=cost, cost_fine=cost)
+    assert budgets[-1] == 8  # never below half the budget

@@ -147,3 +147,25 @@ def test_the_measured_relation_is_flat_where_the_brazilian_follows_tau_cs():
 def test_without_the_relation_file_there_is_none(tmp_path, monkeypatch):
     monkeypatch.setattr(reach, "RATIO_CURVE", tmp_path / "none.csv")
     assert reach.ratio_relation("fast") is None
+
+
+def test_a_bond_range_shifts_the_smoke_to_fast_bias_by_the_two_maps(tmp_path, monkeypatch):
+    # fast measured at gamma 0 and 1 only: its factors over smoke's there, ln-interpolated in between
+    path = tmp_path / "bond_range.csv"
+    path.write_text(MAP + "fast,2.0,0.0,2,5.0,4.9,5.1,1.0,1.0,1.0,0.30,1.0\n"
+                          "fast,2.0,1.0,2,10.0,9.5,10.5,5.0,10.0,7.0,0.24,7.0\n")
+    monkeypatch.setattr(reach, "MAP", path)
+    at1 = reach.profile_shift(1.0, "smoke", "fast")
+    assert at1["sigma_t"] == pytest.approx(5.0 / 4.0) and at1["fc"] == pytest.approx(10.0 / 8.0)
+    assert at1["E"] == pytest.approx(7.0 / 5.0) and at1["nu"] == pytest.approx((0.24 / 0.30) / (0.26 / 0.29))
+    half = reach.profile_shift(0.5, "smoke", "fast")
+    assert half["fc"] == pytest.approx(math.sqrt(10.0 / 8.0))  # not smoke's own curve at 0.5
+    assert reach.profile_shift(0.0, "smoke", "fast") == {"sigma_t": 1.0, "fc": 1.0, "E": 1.0, "nu": 1.0}
+    assert reach.profile_shift(1.0, "smoke", "smoke")["fc"] == 1.0
+    # the approach's first bias is the gamma-0 pairs' times that shift
+    from slt_cli.calibrate import approach as A
+    from slt_cli.calibrate.levers import targets
+    ts = targets({"sigma_t": 6e6, "fc": 64e6, "E": 9e9, "nu": 0.2, "triaxial": []}, ("E", "nu", "fc", "sigma_t"))
+    b = A.start_bias(ts, {"fc": (0.88, "plan C")}, "smoke", "fast", gamma=1.0)
+    assert b.factor("fc") == pytest.approx(0.88 * 1.25) and b.factor("sigma_t") == pytest.approx(1.25)
+    assert "bond range 1" in b.how["fc"] and A.start_bias(ts, {}, "smoke", "fast").factor("E") == 1.0

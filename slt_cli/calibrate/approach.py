@@ -93,12 +93,21 @@ class Bias:
                 "history": list(self.history)}
 
 
-def start_bias(targets, prior: dict, cheap: str, target: str) -> Bias:
+def start_bias(targets, prior: dict, cheap: str, target: str, gamma: float = 0.0) -> Bias:
+    """The bias before any pair of this calibration: the measured pairs' (gamma 0), times how the bond
+    range ``gamma`` shifts the two profiles apart on the measured map (reach.profile_shift)."""
+    from . import reach
+    shift = reach.profile_shift(gamma, cheap, target)
     b = Bias()
     for t in targets:
+        f = shift.get(t.kind, 1.0)
+        moved = f" x {f:.3g} for bond range {gamma:g} (the map's {cheap}/{target} factors)" if f != 1.0 else ""
         if t.name in prior:
-            b.ln[t.name] = math.log(prior[t.name][0])
-            b.how[t.name] = prior[t.name][1]
+            b.ln[t.name] = math.log(prior[t.name][0] * f)
+            b.how[t.name] = prior[t.name][1] + moved
+        elif moved:
+            b.ln[t.name] = math.log(f)
+            b.how[t.name] = f"1 (no measured {cheap}/{target} pair yet){moved}"
         else:
             b.how[t.name] = f"1 (no measured {cheap}/{target} pair yet)"
     return b
@@ -145,9 +154,11 @@ def run_approach(cheap: Solver, fine: Solver, bias: Bias, candidates: list, *, c
     def one(many):
         return lambda name, micro, *, base, seeds, full: many([(name, micro, base)], seeds=seeds, full=full)[0]
     cheap_eval, fine_eval = one(cheap_many), one(fine_many)
-    res = run_loop(cheap, cheap_eval, candidates, seeds=seeds, max_iter=max_iter, budget=cheap_budget,
-                   cost=cost_cheap, progress=progress, parallel=parallel_cheap, evaluate_many=cheap_many,
-                   prefix=prefix)
+    # the first approach leaves the runs of one correction round (two iterations and their replicate)
+    reserve = 2 * cost_cheap(True, 1) + cost_cheap(True, len(seeds) - 1) if max_rounds else 0
+    res = run_loop(cheap, cheap_eval, candidates, seeds=seeds, max_iter=max_iter,
+                   budget=max(cheap_budget - reserve, cheap_budget // 2), cost=cost_cheap, progress=progress,
+                   parallel=parallel_cheap, evaluate_many=cheap_many, prefix=prefix)
     cheap_log, used_cheap, used, iters = list(res.log), res.runs, 0, res.iterations
     tried: dict = {}
     rounds = 0

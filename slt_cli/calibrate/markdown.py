@@ -12,6 +12,7 @@ import math
 import textwrap
 
 from ..units import fmt_gpa, fmt_mm, fmt_mpa
+from .summary import runs_text
 
 CITATION = ("Miao L., Liu X., Fu Y., Zhou X., Guo X. (2025). Calibration method for microscopic parameters in "
             "particle flow code models for rock-like materials: semi-analytical lookup table approach. "
@@ -121,7 +122,7 @@ def summary_block(doc: dict) -> list[str]:
         out += ["No set could be simulated; see the runs appendix.", ""]
     sizes = "; ".join(specimens(doc)) or "no finished run"
     out += [f"- **Profile** `{s['profile']}`: {sizes}; seeds {', '.join(map(str, s['seeds']))}.",
-            f"- **Runs**: {c['runs']} of a budget of {c['budget']}, {c['iterations']} solver iteration(s); "
+            f"- **Runs**: {runs_text(doc)}, {c['iterations']} solver iteration(s); "
             f"tables `{doc['tables']}`.",
             f"- **Software**: slt {doc.get('versions', {}).get('slt', '?')}, YADE "
             f"{doc.get('versions', {}).get('yade', '?')}.",

@@ -93,6 +93,24 @@ def factors(gamma: float, profile: str) -> dict:
     return {k: _interp(rs, gamma, f"{k}_factor") for k in ("sigma_t", "fc", "E")}
 
 
+def profile_shift(gamma: float, cheap: str, target: str) -> dict:
+    """How a bond range changes one profile's values against another's: per quantity (sigma_t, fc, E, nu),
+    its factor at gamma over gamma 0 at ``target`` divided by the same at ``cheap`` (1 at gamma 0 and where
+    either profile's map lacks rows).  A gamma-0 bias between the two times this is the bias at gamma."""
+    out = {"sigma_t": 1.0, "fc": 1.0, "E": 1.0, "nu": 1.0}
+    (pc, rc), (pt, rt) = rows(cheap), rows(target)
+    if gamma <= 0 or not rc or not rt or pc == pt:
+        return out
+
+    def at(g):  # the shift at a gamma the target profile measured
+        fc, ft = factors(g, cheap), factors(g, target)
+        nu = (_interp(rt, g, "nu") / rt[0]["nu"]) / (_interp(rc, g, "nu") / rc[0]["nu"])
+        return {**{k: ft[k] / fc[k] for k in fc}, "nu": nu}
+    # ln-interpolated between the target's own gammas only: the larger profile's map is the sparser one
+    pts = [{"bond_range": r["bond_range"], **at(r["bond_range"])} for r in rt]
+    return {k: _interp(pts, gamma, k) for k in out}
+
+
 def choose(lab_ratio: float, profile: str, plain_reach: float) -> Choice:
     """The bond range a lab fc/sigma_t calls for (see the module docstring); plain_reach: the largest
     fc/sigma_t the plain CBM reaches over the strength ratios at gamma 0."""

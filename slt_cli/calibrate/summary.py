@@ -133,6 +133,16 @@ def trials_of(v, solver) -> list[dict]:
     return out
 
 
+def runs_text(doc: dict) -> str:
+    """The runs against their budget, per profile when an approach ran at a cheaper one (its own budget)."""
+    c, s = doc["counts"], doc["settings"]
+    by = c.get("by_profile") or {}
+    if len(by) <= 1:
+        return f"{c['runs']} of a budget of {c['budget']}"
+    budget = {p: s.get("approach_runs") if p == s.get("approach") else c["budget"] for p in by}
+    return f"{c['runs']}: " + ", ".join(f"{v['runs']} at {p} (budget {budget[p]})" for p, v in by.items())
+
+
 def by_profile(records) -> dict:
     """profile -> {runs, launched, seconds}: the distinct runs at each specimen profile and the time they
     took (their result files' wall_time, the run's own clock)."""

@@ -312,7 +312,8 @@ class Verification:
         from . import approach as A
         from .summary import report_object
         s = self.s
-        bias = A.start_bias(self.solver.targets, A.prior_bias(cheap, s.profile), cheap, s.profile)
+        bias = A.start_bias(self.solver.targets, A.prior_bias(cheap, s.profile), cheap, s.profile,
+                            self.gamma_start(cheap))
         prefix = f"{cheap}:"
         cands = [(prefix + n, m) for n, m in self.candidates(cheap, bias)]
         lab_cheap = {**self.lab, **{k: self.lab[k] / bias.factor(k) for k in ("sigma_t", "fc", "E", "nu")

@@ -258,6 +258,7 @@ def summary(doc: dict) -> str:
 
     from ..calibrate.markdown import final_set_text, target_rows
     from ..calibrate.sanity import notes
+    from ..calibrate.summary import runs_text
     from ..calibrate.verdict import label, verdict
     s, c = doc["settings"], doc["counts"]
     v = verdict(doc, full=True)
@@ -280,7 +281,7 @@ def summary(doc: dict) -> str:
     out += wrap(f"next: {v['next_step']}")
     for n in (doc.get("sanity") if "sanity" in doc else notes(doc)):
         out += wrap(f"check: {n}")
-    out.append(f"  runs: {c['runs']} of a budget of {c['budget']} ({c['launched']} launched, {c['cached']} reused, "
+    out.append(f"  runs: {runs_text(doc)} ({c['launched']} launched, {c['cached']} reused, "
                f"{c['failed']} not ok)")
     for f in doc["failures"]:
         out.append(f"  {f['status']:8s} {f['set']} {f['test']} {f['key']}: {f['reason']} (log {f['log']})")

@@ -109,7 +109,8 @@ def plan_approach(inp, start, s, v, cheap: str) -> dict:
 
     seeds, first = s.seed_list(), s.seed_list()[0]
     tests0, full = v.tests(False), v.tests(True)
-    bias = A.start_bias(targets(v.lab, v.names), A.prior_bias(cheap, s.profile), cheap, s.profile)
+    bias = A.start_bias(targets(v.lab, v.names), A.prior_bias(cheap, s.profile), cheap, s.profile,
+                        v.gamma_start(cheap))
     cands = [(f"{cheap}:{n}", m) for n, m in v.candidates(cheap, bias)]
 
     def items(sets, tests, on, profile):
