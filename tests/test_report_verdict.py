@@ -75,6 +75,22 @@ def test_out_of_reach_even_with_a_bond_range_names_the_models_limit():
     assert "No lever of the contact-bond model closes that gap" in st
 
 
+def test_a_confined_peak_lost_to_the_bond_range_says_so_with_both_slopes():
+    # the sandstone at fast: gamma ~1 for sigma_t, sigma1 growing ~4x the lab's rate with sigma3
+    doc = granite(bond_range="auto")
+    doc["final"]["micro"] = {"bond_range": 0.97}
+    doc["final"]["triaxial"] = [{"confining": 2e6, "sigma1_peak": 260e6, "peak_lab": 240e6},
+                                {"confining": 10e6, "sigma1_peak": 480e6, "peak_lab": 320e6}]
+    doc["targets"]["triaxial@10MPa"].update(simulated=480e6, error=0.5, met=False, given_up=True)
+    model, lab = (verdict.mohr_coulomb([0, 2e6, 10e6], [218e6, y2, y10])[1] for y2, y10 in
+                  ((260e6, 480e6), (240e6, 320e6)))
+    tri = verdict.reason(doc, "triaxial@10MPa")
+    assert f"σ1 grows {model:.3g} MPa per MPa of σ3 in the final set, {lab:.3g} in the lab" in tri
+    assert "the peaks come before σt in options.priority" in tri and "options.bond_range: 0" in tri
+    doc["final"]["micro"] = {"bond_range": 0.0}  # no bond range: not its doing
+    assert "raises the confined strength" not in verdict.reason(doc, "triaxial@10MPa")
+
+
 @pytest.mark.parametrize("profile, stop, fragment", [
     ("smoke", "converged", "this smoke profile only checks the pipeline"),
     ("fast", "converged", "`slt verify report.json --profile paper`"),

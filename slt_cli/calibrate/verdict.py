@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from ..equations import mohr_coulomb
+
 NEXT_PROFILE = {"smoke": "fast", "fast": "paper"}
 SHORT = {"sigma_t": "σt", "fc": "fc", "E": "E", "nu": "ν", "c": "c", "phi": "φ"}
 
@@ -69,6 +71,22 @@ def _before(doc: dict, name: str) -> list[str]:
     return out
 
 
+def _confined_slopes(doc: dict):
+    """(model, lab dσ1/dσ3, gamma) of a final set with a bond range whose confined peaks grow faster with σ3
+    than the lab's (beyond the tolerance), from the UCS and the triaxial peaks; None otherwise."""
+
+    fin, lab, tol = doc.get("final") or {}, doc.get("lab") or {}, doc["settings"]["tolerance"]
+    gamma = (fin.get("micro") or {}).get("bond_range") or 0.0
+    tri = [x for x in fin.get("triaxial") or [] if x.get("sigma1_peak")]
+    fc_sim = (doc["targets"].get("fc") or {}).get("simulated")
+    if not gamma or not tri or not lab.get("fc") or not fc_sim:
+        return None
+    s3 = [0.0] + [x["confining"] for x in tri]
+    model = mohr_coulomb(s3, [fc_sim] + [x["sigma1_peak"] for x in tri])[1]
+    ours = mohr_coulomb(s3, [lab["fc"]] + [x["peak_lab"] for x in tri])[1]
+    return (model, ours, gamma) if model > ours * (1 + tol) else None
+
+
 def reason(doc: dict, name: str) -> str:
     """Why target ``name`` was not met, in plain words, with what would change it."""
     t = doc["targets"][name]
@@ -97,6 +115,16 @@ def reason(doc: dict, name: str) -> str:
             if r["smallest"] is not None and r["lab"] < r["smallest"] / (1 + tol):
                 return (f"{missed}: the sets run give fc/σt ≥ {r['smallest']:.3g}; your rock has {r['lab']:.3g}, "
                         f"lower than this model gives at these bounds")
+    steep = _confined_slopes(doc) if t["kind"] == "triaxial" and (t.get("given_up") or t.get("traded")) else None
+    if steep:
+        model, lab, gamma = steep
+        names = list(doc["targets"])
+        order = ("the peaks come before σt in options.priority" if "sigma_t" not in names
+                 or names.index("sigma_t") > names.index(name) else "σt comes before the peaks in options.priority")
+        return (f"{missed}: the bond range γ {gamma:.3g} (for fc/σt) raises the confined strength: σ1 grows "
+                f"{model:.3g} MPa per MPa of σ3 in the final set, {lab:.3g} in the lab, so σt and the peaks are "
+                f"not met together at this γ ({order}). options.bond_range: 0 favours the peaks and gives σt "
+                "up; a larger --max-runs gives the loop room to trade them by moving γ")
     if t.get("given_up"):
         return (f"{missed}: out of the model's reach while {first} {'is' if len(before) == 1 else 'are'} met "
                 f"(they come first in options.priority); put {label(name)} earlier there to favour it")
