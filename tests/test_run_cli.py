@@ -128,7 +128,7 @@ def test_progress_only_at_a_terminal_and_never_under_json(fake_run, monkeypatch)
     r = CliRunner().invoke(cli, ["run", "ucs", "--profile", "smoke"])
     assert r.exit_code == 0, r.output
     desc, seconds, how, enabled = seen[0]
-    assert desc == "ucs (smoke)" and enabled and how == "guessed" and seconds > 0
+    assert desc == "ucs (smoke)" and enabled and how.startswith("measured reference run") and seconds > 0
     assert "ETA" in r.output  # the bar (CliRunner mixes stderr in)
     r = CliRunner().invoke(cli, ["run", "ucs", "--json"])
     assert seen[1][3] is False and "ETA" not in r.output
