@@ -71,7 +71,7 @@ class Options(Strict):
     bond_range: float | Literal["auto"] = "auto"  # gamma: bond pairs with gap <= gamma (R1 + R2); auto: only when needed
     # iterate at a cheaper profile with its measured bias, finish at `profile` (calibrate/approach.py):
     # auto (smoke for fast, fast for paper, none for smoke), none, or a profile
-    approach: str = "none"  # opt-in: its saving on YADE is not measured yet (docs/calibration-scaling.md)
+    approach: str = "none"  # opt-in: on the sandstone with a bond range it missed four targets (docs/validation.md)
     approach_runs: int = 40  # run budget at the approach's profile
 
     @field_validator("approach")
