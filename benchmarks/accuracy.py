@@ -75,9 +75,14 @@ def _ident(r: dict) -> tuple:
 
 
 def measure(bench_dir: Path, phases: str, timeout: float | None, tests=TESTS) -> None:
+    measure_jobs(bench_dir, jobs(phases, tests), timeout)
+
+
+def measure_jobs(bench_dir: Path, todo, timeout: float | None) -> None:
+    """Run each (test, profile, seed, rate, dt) not measured yet and record it in accuracy_all."""
     from benchmarks.run import Bench
 
-    for test, profile, seed, rate, dt in jobs(phases, tests):
+    for test, profile, seed, rate, dt in todo:
         bench = Bench(bench_dir, timeout)   # re-read: another process may have measured meanwhile
         row = {"test": test, "profile": profile, "seed": seed, "rate_factor": rate, "dt_safety": dt}
         try:

@@ -9,8 +9,8 @@ Table 3's micro-parameters at the default numerics (rate x1, dt safety 0.7), she
 biaxial at 2 MPa confinement: benchmarks/accuracy.py's runs, measured one at a time through its Bench (each
 finished run is recorded in DIR/measurements.json and never run again, so a stopped campaign resumes).
 The jobs run cheapest first (smoke, fast, then paper seed 1 of every test, then seed 2), so a partial
-campaign is read as far as it got; the CSV keeps what finished and the section says which paper seeds a
-test has.
+campaign is read as far as it got (rerun it: measurements.json keeps every finished run); the section says
+which paper seeds a test has.
 """
 
 from __future__ import annotations
@@ -41,25 +41,25 @@ def jobs(tests=TESTS, profiles=PROFILES) -> list[tuple[str, str, int]]:
     return first + [(t, "paper", s) for s in SEEDS["paper"] if "paper" in profiles for t in tests]
 
 
-def measure(bench_dir: Path, timeout: float | None, out: Path, tests=TESTS, profiles=PROFILES,
-            log=print) -> list[dict]:
-    """Run what is missing; the rows of every job measured so far, written to the CSV ``out`` after each
-    (the rows of ``out`` for profiles not asked for are kept)."""
-    from benchmarks.run import Bench
+def measure(bench_dir: Path, timeout: float | None, out: Path, tests=TESTS, profiles=PROFILES) -> list[dict]:
+    """Run what is missing (accuracy.py's runs, one home for them); the rows of every job measured so far,
+    written to the CSV ``out`` (its rows for profiles not asked for are kept)."""
+    import json
 
+    from benchmarks.accuracy import measure_jobs, rows_of
+    todo = jobs(tests, profiles)
+    measure_jobs(bench_dir, [(t, p, s, 1.0, DEFAULT_DT) for t, p, s in todo], timeout)
+    data = json.loads((bench_dir / "measurements.json").read_text())
+    got = {(r["test"], r["profile"], r["seed"]): r for t in tests for r in rows_of(data, t)
+           if r["rate_factor"] == 1.0 and r["dt_safety"] == DEFAULT_DT}
     rows = [r for r in read_csv(out) if r["profile"] not in profiles] if out.exists() else []
-    for test, profile, seed in jobs(tests, profiles):
-        bench = Bench(bench_dir, timeout, log)  # re-read: another process may have measured meanwhile
-        try:
-            _, rec = bench.measure_with_packing(job_spec(test, profile, seed, 1.0, DEFAULT_DT))
-        except Exception as err:  # noqa: BLE001 - one failed measurement is a line, not the end
-            log(f"  {test} {profile} seed {seed}: {err}")
-            continue
-        value = (rec.get("macro") or {}).get(VALUE[test])
-        rows.append({"test": test, "profile": profile, "seed": seed, "status": rec.get("status"),
-                     "value_MPa": round(value / 1e6, 4) if value else "", "cpu_s": rec.get("cpu_s") or "",
-                     "n_disks": rec.get("n_disks") or ""})
-        write_csv(rows, out)
+    for job in todo:
+        r = got.get(job)
+        if r is not None:
+            rows.append({"test": job[0], "profile": job[1], "seed": job[2], "status": r["status"],
+                         "value_MPa": round(r["value"] / 1e6, 4) if r["value"] else "", "cpu_s": r["cpu_s"] or "",
+                         "n_disks": r["n_disks"] or ""})
+    write_csv(rows, out)
     return rows
 
 

@@ -74,7 +74,6 @@ def _before(doc: dict, name: str) -> list[str]:
 def _confined_slopes(doc: dict):
     """(model, lab dσ1/dσ3, gamma) of a final set with a bond range whose confined peaks grow faster with σ3
     than the lab's (beyond the tolerance), from the UCS and the triaxial peaks; None otherwise."""
-
     fin, lab, tol = doc.get("final") or {}, doc.get("lab") or {}, doc["settings"]["tolerance"]
     gamma = (fin.get("micro") or {}).get("bond_range") or 0.0
     tri = [x for x in fin.get("triaxial") or [] if x.get("sigma1_peak")]
